@@ -1,0 +1,115 @@
+"""The planner interface: one problem in, one result record (or a typed error) out.
+
+Every planner (traditional CTC, improved CTC, the Drake and toppra baselines) implements
+:class:`Planner`. ``plan`` either returns a :class:`PlanResult` whose trajectory keeps the
+limits, or raises :class:`PlanningError` saying why; it never returns a violating
+trajectory as a success.
+"""
+
+from __future__ import annotations
+
+import time
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from enum import Enum
+from types import MappingProxyType
+
+from ctc.path import JointPath
+from ctc.problem import PlanningProblem
+from ctc.trajectory import JointTrajectory
+from ur5e.errors import ToolkitError
+
+
+class PlannerKind(Enum):
+    """The planners the toolkit ships, by the name the CLI accepts."""
+
+    TRADITIONAL = "traditional"
+    IMPROVED = "improved"
+    DRAKE = "drake"
+    TOPPRA = "toppra"
+
+
+class PlanStatus(Enum):
+    """Outcome of a planning call."""
+
+    SUCCESS = "success"
+    INVALID_INPUT = "invalid_input"
+    INFEASIBLE = "infeasible"
+    SOLVER_FAILURE = "solver_failure"
+    LIMITS_VIOLATED = "limits_violated"
+
+
+class PlanningError(ToolkitError):
+    """A planner could not produce a trajectory that keeps the limits.
+
+    ``status`` says what kind of failure; ``details`` carries the solver's own status, the
+    infeasible constraints, the worst violation, or whatever the planner knows.
+    """
+
+    def __init__(self, message: str, *, planner: str, status: PlanStatus,
+                 details: Mapping[str, object] | None = None) -> None:
+        super().__init__(f"{planner}: {message}")
+        self.planner = planner
+        self.status = status
+        self.details = dict(details or {})
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """What a successful plan returns.
+
+    ``solve_time_s`` is the wall time of the planning call; ``details`` holds figures the
+    planner reports (iterations, grid size, critical durations, ...); ``notes`` says what it
+    did to the input (merged waypoints, ...); ``path`` is the geometric path it followed.
+    """
+
+    planner: str
+    status: PlanStatus
+    trajectory: JointTrajectory
+    solve_time_s: float
+    details: Mapping[str, object] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
+    path: JointPath | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "details", MappingProxyType(dict(self.details)))
+        object.__setattr__(self, "notes", tuple(self.notes))
+
+    def __repr__(self) -> str:
+        return (f"PlanResult(planner={self.planner!r}, status={self.status.value}, "
+                f"duration_s={self.trajectory.duration_s:.6f}, "
+                f"solve_time_s={self.solve_time_s:.6f}, notes={list(self.notes)})")
+
+
+@dataclass(frozen=True)
+class PlanOutput:
+    """What a planner's ``_solve`` hands back to :meth:`Planner.plan`."""
+
+    trajectory: JointTrajectory
+    details: Mapping[str, object] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
+    path: JointPath | None = None
+
+
+class Planner(ABC):
+    """Base of every planner: times ``_solve`` and wraps its output in a result."""
+
+    kind: PlannerKind
+
+    @property
+    def name(self) -> str:
+        return self.kind.value
+
+    def plan(self, problem: PlanningProblem) -> PlanResult:
+        """Plan ``problem``; raises :class:`PlanningError` (or an input error) on failure."""
+        start = time.perf_counter()
+        output = self._solve(problem)
+        elapsed = time.perf_counter() - start
+        trajectory = output.trajectory.with_metadata(planner=self.name)
+        return PlanResult(self.name, PlanStatus.SUCCESS, trajectory, elapsed, output.details,
+                          output.notes, output.path)
+
+    @abstractmethod
+    def _solve(self, problem: PlanningProblem) -> PlanOutput:
+        """Compute the trajectory; raise :class:`PlanningError` when the limits cannot hold."""
