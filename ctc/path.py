@@ -98,3 +98,103 @@ def path_from_hermite(waypoint_s: np.ndarray, q: np.ndarray, dq: np.ndarray,
     else:
         c = polynomial.quintic_hermite(h, q[:-1], dq[:-1], ddq[:-1], q[1:], dq[1:], ddq[1:])
     return JointPath(s, c, s)
+
+
+_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(8)
+
+
+class ArcLength:
+    """Joint-space arc length sigma(s) = integral of ||q'(s)|| ds along a path, and back.
+
+    Re-timing in arc length makes the constraint rows independent of how unevenly the
+    path's own parameter runs (a straight joint-space line has q_sigma constant and
+    q_sigma_sigma = 0 whatever its parameterisation), which keeps grid discretisation
+    errors small. The path's tangent must not vanish inside (split it at stops first).
+    """
+
+    def __init__(self, path: JointPath, subdivisions: int = 16) -> None:
+        self.path = path
+        edges = [np.linspace(a, b, subdivisions + 1)[:-1]
+                 for a, b in zip(path.breaks[:-1], path.breaks[1:])]
+        self._edges = np.append(np.concatenate(edges), path.s_end)
+        pieces = self._integrate(self._edges[:-1], self._edges[1:])
+        self._cumulative = np.concatenate([[0.0], np.cumsum(pieces)])
+        self._edge_speed = np.maximum(self._speed(self._edges), 1e-300)
+
+    @property
+    def total(self) -> float:
+        """Arc length of the whole path [rad]."""
+        return float(self._cumulative[-1])
+
+    def _speed(self, s: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(self.path.evaluate(s, 1), axis=1)
+
+    def _integrate(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        half = 0.5 * (b - a)
+        nodes = (0.5 * (a + b))[:, None] + half[:, None] * _GAUSS_X[None, :]
+        speeds = self._speed(nodes.reshape(-1)).reshape(nodes.shape)
+        return half * (speeds @ _GAUSS_W)
+
+    def sigma(self, s: np.ndarray) -> np.ndarray:
+        """Arc length [rad] at path coordinates s (K,)."""
+        s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.path.s_end)
+        idx = np.clip(np.searchsorted(self._edges, s, side="right") - 1, 0,
+                      self._edges.size - 2)
+        return self._cumulative[idx] + self._integrate(self._edges[idx], s)
+
+    def s_at(self, sigma: np.ndarray) -> np.ndarray:
+        """Path coordinates (K,) at arc lengths sigma (Newton, to ~1e-13 rad)."""
+        sigma = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.total)
+        idx = np.clip(np.searchsorted(self._cumulative, sigma, side="right") - 1, 0,
+                      self._edges.size - 2)
+        lo, hi = self._edges[idx], self._edges[idx + 1]
+        span = self._cumulative[idx + 1] - self._cumulative[idx]
+        s = lo + _hermite_inverse_fraction(sigma - self._cumulative[idx], span, hi - lo,
+                                           self._edge_speed[idx], self._edge_speed[idx + 1])
+        s = np.clip(s, lo, hi)
+        # Newton from the Hermite guess (error ~1e-7) converges quadratically.
+        for _ in range(2):
+            error = self._cumulative[idx] + self._integrate(lo, s) - sigma
+            speed = self._speed(s)
+            step = np.where(speed > 0.0, error / np.where(speed > 0.0, speed, 1.0), 0.0)
+            s = np.clip(s - step, lo, hi)
+        return s
+
+    def curvature_profile(self, probes_per_edge: int = 4) -> tuple[np.ndarray, np.ndarray]:
+        """Arc length (K,) and curvature magnitude |d2q/dsigma2| (K,) on a fine s sampling."""
+        fractions = np.arange(probes_per_edge) / probes_per_edge
+        widths = np.diff(self._edges)
+        s = np.append((self._edges[:-1, None] + widths[:, None] * fractions).reshape(-1),
+                      self.path.s_end)
+        d1, d2 = self.path.evaluate(s, 1), self.path.evaluate(s, 2)
+        speed_sq = np.maximum(np.sum(d1 * d1, axis=1, keepdims=True), 1e-300)
+        along = np.sum(d1 * d2, axis=1, keepdims=True) / speed_sq
+        kappa = np.linalg.norm((d2 - d1 * along) / speed_sq, axis=1)
+        return self.sigma(s), kappa
+
+    def geometry(self, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q (K, n), dq/dsigma and d2q/dsigma2 at arc lengths sigma."""
+        s = self.s_at(sigma)
+        q, d1, d2 = self.path.evaluate(s, 0), self.path.evaluate(s, 1), self.path.evaluate(s, 2)
+        speed_sq = np.sum(d1 * d1, axis=1, keepdims=True)
+        speed = np.sqrt(speed_sq)
+        q_sigma = d1 / speed
+        along = np.sum(d1 * d2, axis=1, keepdims=True) / speed_sq
+        q_sigma_sigma = (d2 - d1 * along) / speed_sq
+        return q, q_sigma, q_sigma_sigma
+
+
+def _hermite_inverse_fraction(d_sigma: np.ndarray, span: np.ndarray, width: np.ndarray,
+                              speed_lo: np.ndarray, speed_hi: np.ndarray) -> np.ndarray:
+    """s - s_lo on one table interval from a cubic Hermite of s(sigma).
+
+    ds/dsigma = 1/||q'|| at both ends, so the guess is accurate to O(h^4) and two Newton
+    steps reach machine precision.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = np.where(span > 0.0, d_sigma / span, 0.0)
+        m0 = span / speed_lo / np.where(width > 0.0, width, 1.0)
+        m1 = span / speed_hi / np.where(width > 0.0, width, 1.0)
+    x2, x3 = x * x, x * x * x
+    frac = (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) + (x3 - x2) * m1
+    return np.nan_to_num(frac) * width

@@ -301,3 +301,27 @@ def _jsonable(value: object) -> object:
     if value is None or isinstance(value, (bool, int, float, str)):
         return value
     return str(value)
+
+
+def concatenate(parts: list[JointTrajectory]) -> JointTrajectory:
+    """Play trajectories one after another (each shifted to start where the last ended).
+
+    The caller makes sure the states match at the joins (e.g. every part ends at rest).
+    """
+    if len(parts) == 1:
+        return parts[0]
+    degree = max(p.degree for p in parts)
+    breaks = [parts[0].breaks_s - parts[0].start_time_s]
+    coefficients = []
+    offset = parts[0].duration_s
+    for i, part in enumerate(parts):
+        c = part.coefficients
+        if c.shape[1] < degree + 1:
+            c = np.concatenate([c, np.zeros((c.shape[0], degree + 1 - c.shape[1],
+                                             c.shape[2]))], axis=1)
+        coefficients.append(c)
+        if i:
+            breaks.append(offset + (part.breaks_s[1:] - part.start_time_s))
+            offset += part.duration_s
+    return JointTrajectory(np.concatenate(breaks), np.concatenate(coefficients),
+                           parts[0].joint_names, dict(parts[0].metadata))

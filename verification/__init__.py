@@ -3,4 +3,19 @@
 May use ``ctc`` and ``ur5e``; nothing imports it.
 """
 
-__all__: list[str] = []
+from verification.checks import CheckMethod, CheckResult
+from verification.impact import JointImpact
+from verification.readers import RtdeSignal, TrajectoryFormat, load_trajectory
+from verification.suite import VerificationError, VerificationReport, verify
+
+__all__: list[str] = [
+    "CheckMethod",
+    "CheckResult",
+    "JointImpact",
+    "RtdeSignal",
+    "TrajectoryFormat",
+    "VerificationError",
+    "VerificationReport",
+    "load_trajectory",
+    "verify",
+]

@@ -1,0 +1,32 @@
+"""Planners by kind: callers ask for a :class:`PlannerKind`, never import an implementation.
+
+Implementations are imported when asked for, so that a caller who only wants the improved
+CTC does not pay for importing toppra.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from ctc.planner import Planner, PlannerKind
+
+# kind -> (module, class) of its one implementation file
+_IMPLEMENTATIONS: dict[PlannerKind, tuple[str, str]] = {
+    PlannerKind.TRADITIONAL: ("ctc.traditional", "TraditionalCtcPlanner"),
+    PlannerKind.IMPROVED: ("ctc.improved", "ImprovedCtcPlanner"),
+    PlannerKind.DRAKE: ("ctc.drake_topp", "DrakeToppPlanner"),
+    PlannerKind.TOPPRA: ("ctc.toppra_planner", "ToppraPlanner"),
+}
+
+
+def planner_class(kind: PlannerKind | str) -> type[Planner]:
+    """The class implementing ``kind`` (a PlannerKind or its CLI name)."""
+    kind = kind if isinstance(kind, PlannerKind) else PlannerKind(kind)
+    module_name, class_name = _IMPLEMENTATIONS[kind]
+    return getattr(importlib.import_module(module_name), class_name)
+
+
+def make_planner(kind: PlannerKind | str, config: object | None = None) -> Planner:
+    """A planner of ``kind`` with its default configuration, or ``config`` when given."""
+    cls = planner_class(kind)
+    return cls() if config is None else cls(config)  # type: ignore[call-arg]

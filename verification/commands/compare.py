@@ -1,0 +1,104 @@
+"""``ctc compare``: every planner on one problem, each output verified, one table."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+HELP = "run every planner on one problem, verify each output, print and write a table"
+ORDER = 30
+
+_PLANNER_NAMES = ("traditional", "improved", "drake", "toppra")
+
+
+def _planner_list(text: str) -> tuple[str, ...]:
+    names = tuple(dict.fromkeys(x.strip() for x in text.split(",") if x.strip()))
+    unknown = [x for x in names if x not in _PLANNER_NAMES]
+    if not names or unknown:
+        raise argparse.ArgumentTypeError(
+            f"expected a comma-separated list of {', '.join(_PLANNER_NAMES)}; got {text!r}")
+    return names
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
+    return value
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--waypoints", default="table1", metavar="table1|FILE.csv",
+                        help="waypoints: the seed's table1 (default) or a q1..qn CSV [rad]")
+    parser.add_argument("--spec", default="table2",
+                        help="built-in spec (table2, table2-derated, payload5) or a .toml "
+                             "file (default: table2)")
+    parser.add_argument("--payload", type=float, metavar="KG",
+                        help="override the spec's flange payload [kg]")
+    parser.add_argument("--jerk-max", type=float, metavar="X",
+                        help="override the spec's jerk limit, every joint [rad/s^3]")
+    parser.add_argument("--planners", type=_planner_list, default=_PLANNER_NAMES,
+                        metavar="LIST",
+                        help="comma-separated planners to run (default: all four: "
+                             + ",".join(_PLANNER_NAMES) + ")")
+    parser.add_argument("--grid", type=_positive_int, default=None, metavar="N",
+                        help="grid intervals of the drake and toppra baselines "
+                             "(default: their config's, 100)")
+    parser.add_argument("--repeat", type=_positive_int, default=1, metavar="N",
+                        help="timed runs per planner after one warm-up; solve time is "
+                             "their median (default: 1)")
+    parser.add_argument("--drake-toppra", action="store_true",
+                        help="add rows for Drake's own Toppra "
+                             "(pydrake.multibody.optimization) on the same paths")
+    parser.add_argument("--json", metavar="OUT", help="write the table and details as JSON")
+    parser.add_argument("--strict", action="store_true",
+                        help="exit 1 when any row violates a limit (default: only when a "
+                             "planner fails)")
+
+
+def run(args: argparse.Namespace) -> int:
+    import json
+
+    from ctc.drake_topp import (
+        DrakeToppConfig,
+        DrakeToppPlanner,
+        DrakeToppraConfig,
+        DrakeToppraPlanner,
+    )
+    from ctc.errors import InputFileError
+    from ctc.files import write_text_atomic
+    from ctc.planner import PlannerKind
+    from ctc.problem import PlanningProblem
+    from ctc.spec import load_spec
+    from ctc.toppra_planner import ToppraConfig, ToppraPlanner
+    from ctc.waypoints import load_waypoints
+    from verification.compare import compare, format_comparison
+
+    if args.json is not None and not Path(args.json).parent.is_dir():
+        raise InputFileError("output directory does not exist", path=args.json)
+    spec = load_spec(args.spec).with_overrides(payload_kg=args.payload,
+                                                jerk_max_rad_s3=args.jerk_max)
+    problem = PlanningProblem(load_waypoints(args.waypoints), spec)
+    planners = {}
+    if args.grid is not None:
+        planners = {
+            PlannerKind.DRAKE: DrakeToppPlanner(DrakeToppConfig(grid_intervals=args.grid)),
+            PlannerKind.TOPPRA: ToppraPlanner(ToppraConfig(grid_intervals=args.grid))}
+    extras = []
+    if args.drake_toppra:
+        extras.append(DrakeToppraPlanner(DrakeToppraConfig(grid_intervals=args.grid)
+                                         if args.grid is not None else None))
+    comparison = compare(problem, tuple(PlannerKind(x) for x in args.planners),
+                         repeat=args.repeat, planners=planners, extra_planners=extras)
+    sys.stdout.write(format_comparison(comparison))
+    if args.json:
+        write_text_atomic(args.json, json.dumps(comparison.to_dict(), indent=1) + "\n")
+    if comparison.failed:
+        return 1
+    if args.strict and any(not r.passed for r in comparison.rows):
+        return 1
+    return 0

@@ -1,0 +1,65 @@
+"""JUnit XML of a verification: one testcase per check and joint, so CI shows failures.
+
+Failed results become ``<failure>`` elements whose message says the worst value, the limit,
+the margin and the time; checks that did not apply become skipped testcases.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+from verification.checks.base import CheckResult
+from verification.suite import VerificationReport
+
+SUITE_NAME = "ctc verify"
+
+
+def result_message(result: CheckResult) -> str:
+    """One line: worst value against the limit, margin, time and method."""
+    unit = f" {result.unit}" if result.unit else ""
+    when = "" if result.time_s is None else f" at t={result.time_s:.4f} s"
+    relation = "within" if result.passed else "exceeds"
+    return (f"{result.check} {result.subject}: worst {result.worst_value:.7g}{unit} "
+            f"{relation} limit {result.limit:.7g}{unit} (margin {100 * result.margin:.4g}%)"
+            f"{when}; method {result.method.value}")
+
+
+def testcase_name(result: CheckResult) -> str:
+    return f"{result.check}[{result.subject}]"
+
+
+def report_to_junit_xml(report: VerificationReport, source: str = "") -> str:
+    """The report as a JUnit XML document (one ``testsuite``)."""
+    failures = len(report.violations)
+    suite = ET.Element("testsuite", {
+        "name": f"{SUITE_NAME} {source}".strip(),
+        "tests": str(len(report.results) + len(report.skipped)),
+        "failures": str(failures),
+        "errors": "0",
+        "skipped": str(len(report.skipped)),
+    })
+    props = ET.SubElement(suite, "properties")
+    for name, value in (("spec", report.spec.name), ("file", source),
+                        ("payload_kg", repr(report.spec.payload_kg)),
+                        ("input", str(report.input_summary.get("kind", "")))):
+        ET.SubElement(props, "property", {"name": name, "value": value})
+    for result in report.results:
+        case = ET.SubElement(suite, "testcase", {
+            "classname": f"ctc.verify.{result.check}", "name": testcase_name(result),
+            "time": "0"})
+        if not result.passed:
+            failure = ET.SubElement(case, "failure", {"message": result_message(result),
+                                                      "type": "LimitViolation"})
+            failure.text = result_message(result)
+        out = ET.SubElement(case, "system-out")
+        out.text = result_message(result)
+    for skipped in report.skipped:
+        case = ET.SubElement(suite, "testcase", {
+            "classname": f"ctc.verify.{skipped.check}", "name": skipped.check, "time": "0"})
+        ET.SubElement(case, "skipped", {"message": skipped.reason})
+    root = ET.Element("testsuites", {"name": SUITE_NAME, "tests": suite.get("tests", "0"),
+                                     "failures": str(failures), "errors": "0"})
+    root.append(suite)
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") \
+        + "\n"
