@@ -1,0 +1,375 @@
+"""Tests of the Meshcat animation export (verification.meshcat_viz) and ``ctc viz``."""
+
+from __future__ import annotations
+
+import base64
+import math
+import os
+import re
+import shutil
+import signal
+import struct
+import subprocess
+import tempfile
+from pathlib import Path
+
+import matplotlib.colors as mcolors
+import numpy as np
+import pytest
+
+import ur5e
+from ctc import TABLE1, JointTrajectory
+from ur5e.geometry import DARK, SILVER, UR_BLUE
+from verification.cli import main
+from verification.meshcat_viz import (
+    MAX_FRAMES_PER_SECOND,
+    ROBOT_PATH,
+    VIEWER_VERTICAL_FOV_DEG,
+    AnimationError,
+    AnimationSettings,
+    animation_html,
+    camera_placement,
+    frame_times_s,
+    make_local_meshcat,
+    record_trajectory,
+    write_animation_html,
+)
+
+# http(s) URLs inside Drake's bundled Meshcat viewer that the page never fetches when opened
+# from a file: an XML namespace, link targets shown on WebXR buttons, URLs in console
+# messages, and the WebXR controller-model CDN, which three.js reads only when a VR
+# controller connects inside an immersive session.
+VIEWER_INERT_URLS = {
+    "http://www.w3.org/1999/xhtml",
+    "https://immersiveweb.dev/",
+    "https://developer.mozilla.org/en-US/docs/Web/Security/Secure_Contexts",
+    "https://beej.us/blog/data/javascript-gamepad/",
+    "https://cdn.jsdelivr.net/npm/@webxr-input-profiles/assets@1.0/dist/profiles",
+}
+CHROMIUM_ATTEMPTS = 3
+CHROMIUM_ATTEMPT_TIMEOUT_S = 30.0
+
+
+def table1_trajectory() -> JointTrajectory:
+    """Quintic through the seed's Table 1 at 0, 0.4, 0.8, 1.2 s, at rest at every knot."""
+    q = TABLE1.positions_rad
+    zero = np.zeros_like(q)
+    return JointTrajectory.from_quintic_hermite(np.array([0.0, 0.4, 0.8, 1.2]), q, zero, zero)
+
+
+@pytest.fixture(scope="module")
+def meshcat():
+    return make_local_meshcat()
+
+
+# -- a minimal MessagePack reader for the viewer's embedded commands -------------------------
+def _unpack(data: bytes, i: int = 0):
+    """Decode one MessagePack value at ``data[i]``; returns (value, next index)."""
+    b = data[i]
+    i += 1
+    if b <= 0x7F:
+        return b, i
+    if b >= 0xE0:
+        return b - 0x100, i
+    if 0x80 <= b <= 0x8F:
+        return _unpack_map(data, i, b & 0x0F)
+    if 0x90 <= b <= 0x9F:
+        return _unpack_array(data, i, b & 0x0F)
+    if 0xA0 <= b <= 0xBF:
+        n = b & 0x1F
+        return data[i:i + n].decode(), i + n
+    simple = {0xC0: None, 0xC2: False, 0xC3: True}
+    if b in simple:
+        return simple[b], i
+    sized = {0xCA: ">f", 0xCB: ">d", 0xCC: ">B", 0xCD: ">H", 0xCE: ">I", 0xCF: ">Q",
+             0xD0: ">b", 0xD1: ">h", 0xD2: ">i", 0xD3: ">q"}
+    if b in sized:
+        size = struct.calcsize(sized[b])
+        return struct.unpack(sized[b], data[i:i + size])[0], i + size
+    lengths = {0xC4: ">B", 0xC5: ">H", 0xC6: ">I", 0xD9: ">B", 0xDA: ">H", 0xDB: ">I",
+               0xDC: ">H", 0xDD: ">I", 0xDE: ">H", 0xDF: ">I", 0xC7: ">B", 0xC8: ">H",
+               0xC9: ">I"}
+    if b in lengths:
+        size = struct.calcsize(lengths[b])
+        n = struct.unpack(lengths[b], data[i:i + size])[0]
+        i += size
+        if b in (0xDC, 0xDD):
+            return _unpack_array(data, i, n)
+        if b in (0xDE, 0xDF):
+            return _unpack_map(data, i, n)
+        if b in (0xC7, 0xC8, 0xC9):  # ext: a type byte, then the payload
+            return data[i + 1:i + 1 + n], i + 1 + n
+        raw = data[i:i + n]
+        return (raw.decode() if b >= 0xD9 else raw), i + n
+    fixext = {0xD4: 1, 0xD5: 2, 0xD6: 4, 0xD7: 8, 0xD8: 16}
+    if b in fixext:
+        return data[i + 1:i + 1 + fixext[b]], i + 1 + fixext[b]
+    raise ValueError(f"MessagePack byte 0x{b:02x} at {i - 1} not understood")
+
+
+def _unpack_array(data: bytes, i: int, n: int):
+    out = []
+    for _ in range(n):
+        value, i = _unpack(data, i)
+        out.append(value)
+    return out, i
+
+
+def _unpack_map(data: bytes, i: int, n: int):
+    out = {}
+    for _ in range(n):
+        key, i = _unpack(data, i)
+        value, i = _unpack(data, i)
+        out[key] = value
+    return out, i
+
+
+def embedded_commands(html: str) -> list[dict]:
+    """The viewer commands a Meshcat static HTML replays, decoded from its data: URIs."""
+    blobs = re.findall(r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"\)',
+                       html)
+    return [_unpack(base64.b64decode(blob))[0] for blob in blobs]
+
+
+def animation_tracks(html: str) -> dict[str, dict[str, list]]:
+    """path -> track name (".position", ".quaternion") -> keys, of the one set_animation."""
+    animations = [c for c in embedded_commands(html) if c["type"] == "set_animation"]
+    assert len(animations) == 1, f"expected one set_animation command, got {len(animations)}"
+    return {a["path"]: {t["name"]: t["keys"] for t in a["clip"]["tracks"]}
+            for a in animations[0]["animations"]}
+
+
+# -- the export --------------------------------------------------------------------------------
+def test_frame_times_are_uniform_and_end_at_the_last_instant():
+    """Frames are k/fps apart from 0 and the last one is exactly the trajectory's end."""
+    for duration, fps, expected in [(1.2, 60, 73), (1.21, 60, 74), (0.999, 30, 31),
+                                    (2.0, 1, 3)]:
+        times = frame_times_s(duration, fps)
+        assert len(times) == expected, (duration, fps, times)
+        assert times[0] == 0.0 and times[-1] == duration
+        np.testing.assert_allclose(np.diff(times[:-1]), 1.0 / fps, rtol=0, atol=1e-12)
+        assert 0.0 < times[-1] - times[-2] <= 1.0 / fps + 1e-12
+
+
+def test_export_is_one_html_file_with_the_recording_and_no_network_fetch(meshcat, tmp_path):
+    """The export is one HTML file embedding the animation; nothing it loads is remote."""
+    out = tmp_path / "anim.html"
+    recording = write_animation_html(out, meshcat, table1_trajectory())
+    assert [p.name for p in tmp_path.iterdir()] == ["anim.html"]
+    html = out.read_text()
+    size_mb = out.stat().st_size / 1e6
+    print(f"HTML size {size_mb:.2f} MB, {recording}")
+    assert 0.5 < size_mb < 10.0
+
+    tracks = animation_tracks(html)
+    bodies = {path.rsplit("/", 1)[-1] for path in tracks}
+    assert set(ur5e.LINK_NAMES) <= bodies
+    assert recording.frame_count == 73
+    for keys in tracks.values():
+        assert [k["time"] for k in keys[".position"]] == list(range(recording.frame_count))
+
+    urls = set(re.findall(r"https?://[^\s\"'`<>()\\]+", html))
+    assert urls <= VIEWER_INERT_URLS, f"unexpected network URLs: {sorted(urls - VIEWER_INERT_URLS)}"
+    assert not re.search(r"<(script|img|iframe)[^>]*\ssrc=", html, re.IGNORECASE)
+    assert not re.search(r"<link[^>]*\shref=", html, re.IGNORECASE)
+    fetched = re.findall(r"fetch\(\s*[\"']([^\"']{0,16})", html)
+    assert fetched and all(arg.startswith("data:") for arg in fetched), fetched
+
+
+# At 7 fps, floor((k / 7) * 7) < k for k = 61 in floating point: that frame checks the
+# recording files each pose under its own frame number.
+@pytest.mark.parametrize(("fps", "slow_down"), [(30, 1.0), (7, 8.0)])
+def test_recorded_link_poses_match_forward_kinematics(meshcat, fps, slow_down):
+    """The flange's recorded positions are the plant's tool0 positions at the frame times."""
+    trajectory = table1_trajectory().time_scaled(slow_down)
+    html, recording = animation_html(meshcat, trajectory,
+                                     AnimationSettings(frames_per_second=fps))
+    flange_keys = animation_tracks(html)[f"{ROBOT_PATH}/ur5e/{ur5e.LINK_NAMES[-1]}"][".position"]
+    model = ur5e.load_model()
+    times = frame_times_s(trajectory.duration_s, fps)
+    assert len(flange_keys) == len(times) == recording.frame_count
+    assert [key["time"] for key in flange_keys] == list(range(len(times)))
+    for k in sorted({0, 7, 61 % len(times), len(times) // 2, len(times) - 1}):
+        expected = model.forward_kinematics(trajectory.position(times[k]))[:3, 3]
+        np.testing.assert_allclose(flange_keys[k]["value"], expected, rtol=0, atol=1e-9,
+                                   err_msg=f"frame {k} at t={times[k]} s")
+    np.testing.assert_allclose(recording.tool_path_m[-1],
+                               model.forward_kinematics(TABLE1.positions_rad[-1])[:3, 3],
+                               rtol=0, atol=1e-9)
+
+
+def test_a_second_recording_replaces_the_first(meshcat):
+    """Recording again on the same Meshcat leaves only the new animation in the export."""
+    record_trajectory(meshcat, table1_trajectory().time_scaled(3.0))
+    html, recording = animation_html(meshcat, table1_trajectory())
+    for keys in animation_tracks(html).values():
+        assert len(keys[".position"]) == recording.frame_count == 73
+
+
+def test_camera_frames_every_point():
+    """Seeded random clouds: every point lies inside the camera's vertical field of view."""
+    rng = np.random.default_rng(7)
+    half_fov = math.radians(VIEWER_VERTICAL_FOV_DEG) / 2
+    for trial in range(50):
+        points = rng.normal(size=(40, 3)) * rng.uniform(0.05, 1.0, size=3)
+        direction = rng.normal(size=3)
+        camera, target = camera_placement(points, direction)
+        axis = (target - camera) / np.linalg.norm(target - camera)
+        rays = points - camera
+        angles = np.arccos(np.clip(rays @ axis / np.linalg.norm(rays, axis=1), -1, 1))
+        assert np.all(angles < half_fov), f"trial {trial}: max angle {angles.max()}, {points=}"
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"frames_per_second": 0}, {"frames_per_second": MAX_FRAMES_PER_SECOND + 1},
+    {"frames_per_second": 2.5}, {"frames_per_second": True}, {"payload_kg": -1.0},
+    {"payload_kg": math.nan}, {"view_direction": (0.0, 0.0, 0.0)},
+])
+def test_bad_settings_rejected(kwargs):
+    """Invalid settings raise AnimationError naming the setting."""
+    with pytest.raises(AnimationError) as info:
+        AnimationSettings(**kwargs)
+    assert info.value.name == next(iter(kwargs))
+
+
+def test_trajectory_with_wrong_joint_count_rejected(meshcat):
+    """A trajectory that is not 6-joint raises AnimationError before anything is drawn."""
+    q = np.array([[0.0, 0.0, 0.0], [0.1, 0.2, 0.3]])
+    trajectory = JointTrajectory.from_cubic_hermite(np.array([0.0, 1.0]), q, np.zeros_like(q))
+    with pytest.raises(AnimationError, match="3 joints"):
+        record_trajectory(meshcat, trajectory)
+
+
+# -- ctc viz -----------------------------------------------------------------------------------
+def test_ctc_viz_writes_the_html(tmp_path, capsys):
+    """``ctc viz`` writes one HTML file with the recording (payload included) and reports it."""
+    source = tmp_path / "traj.json"
+    table1_trajectory().save_json(source)
+    out = tmp_path / "anim.html"
+    assert main(["viz", str(source), "--out", str(out), "--fps", "25", "--payload", "5"]) == 0
+    assert "31 frames at 25 fps" in capsys.readouterr().out
+    bodies = {path.rsplit("/", 1)[-1] for path in animation_tracks(out.read_text())}
+    assert bodies == {"base_link", *ur5e.LINK_NAMES, "payload"}
+
+
+@pytest.mark.parametrize("case", ["missing", "not_json", "csv", "bad_fps", "bad_payload",
+                                  "no_out_dir"])
+def test_ctc_viz_bad_input_is_one_line_exit_2_and_writes_nothing(case, tmp_path, capsys):
+    """Bad input exits 2 with one line on stderr and leaves no output file."""
+    source = tmp_path / "traj.json"
+    table1_trajectory().save_json(source)
+    out = tmp_path / "anim.html"
+    args = {"missing": [str(tmp_path / "absent.json")],
+            "not_json": [str(tmp_path / "broken.json")],
+            "csv": [str(tmp_path / "traj.csv")],
+            "bad_fps": [str(source), "--fps", "0"],
+            "bad_payload": [str(source), "--payload", "-2"],
+            "no_out_dir": [str(source)]}[case]
+    (tmp_path / "broken.json").write_text("{not json")
+    table1_trajectory().save_csv(tmp_path / "traj.csv", 100.0)
+    target = tmp_path / "absent_dir" / "anim.html" if case == "no_out_dir" else out
+    code = main(["viz", *args, "--out", str(target)])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+    assert not target.exists()
+    assert not [p for p in tmp_path.iterdir() if p.suffix in (".html", ".tmp")]
+
+
+# -- the browser ---------------------------------------------------------------------------------
+def chromium_executable() -> str:
+    found = shutil.which("chromium") or shutil.which("chromium-browser")
+    if found is None:
+        pytest.fail("headless Chromium not found: run `make browser` (installs Debian's "
+                    "chromium) before the browser test")
+    return found
+
+
+def _run_process_group(command: list[str], timeout_s: float) -> tuple[int | None, str]:
+    """Run ``command`` in its own process group; on timeout kill the whole group.
+
+    Chromium forks helpers (zygote, GPU, crash handler) that outlive a killed parent, so a
+    hung browser is ended by its group, never by name. Returns (exit code or None, stderr).
+    """
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                               text=True, start_new_session=True)
+    try:
+        _, stderr = process.communicate(timeout=timeout_s)
+        return process.returncode, stderr
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
+        return None, ""
+
+
+def screenshot(html_path: Path, png_path: Path, size: tuple[int, int] = (800, 600)) -> np.ndarray:
+    """Render ``html_path`` in headless Chromium (software WebGL); RGB (H, W, 3) in [0, 1].
+
+    ``--virtual-time-budget`` lets the page run 8 s of its own time, so the animation has
+    played to its end. Chromium sometimes never ends that budget (a known headless bug:
+    no screenshot, no exit), so a hung attempt is killed and tried again, a few times.
+    """
+    from PIL import Image
+
+    command = [
+        chromium_executable(), "--headless", "--no-sandbox", "--disable-gpu",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync",
+        "--no-first-run", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
+        f"--window-size={size[0]},{size[1]}", "--virtual-time-budget=8000",
+        f"--screenshot={png_path}", html_path.resolve().as_uri(),
+    ]
+    failures = []
+    for _ in range(CHROMIUM_ATTEMPTS):
+        with tempfile.TemporaryDirectory() as profile:
+            code, stderr = _run_process_group([*command, f"--user-data-dir={profile}"],
+                                              CHROMIUM_ATTEMPT_TIMEOUT_S)
+        if code == 0 and png_path.is_file():
+            return np.asarray(Image.open(png_path).convert("RGB"), dtype=float) / 255.0
+        failures.append(f"no exit within {CHROMIUM_ATTEMPT_TIMEOUT_S} s" if code is None
+                        else f"exit {code}: {stderr.strip()[-400:]}")
+    pytest.fail(f"chromium gave no screenshot of {html_path}: {failures}")
+
+
+def _hue_distance(hue: np.ndarray, reference: float) -> np.ndarray:
+    d = np.abs(hue - reference)
+    return np.minimum(d, 1.0 - d)
+
+
+@pytest.mark.browser
+def test_arm_is_drawn_in_headless_chromium(tmp_path):
+    """A screenshot shows the arm, framed, in the UR colours (blue caps, silver, dark)."""
+    meshcat = make_local_meshcat()
+    with_arm = tmp_path / "anim.html"
+    write_animation_html(with_arm, meshcat, table1_trajectory())
+    # The same scene with the arm hidden: what differs between the two shots is the arm.
+    meshcat.SetProperty(ROBOT_PATH, "visible", False)
+    without_arm = tmp_path / "no_arm.html"
+    without_arm.write_text(meshcat.StaticHtml())
+
+    shot = screenshot(with_arm, tmp_path / "anim.png")
+    background = screenshot(without_arm, tmp_path / "no_arm.png")
+    arm = np.abs(shot - background).max(axis=-1) > 0.08
+    height, width = arm.shape
+    rows, cols = np.nonzero(arm)
+    print(f"screenshots in {tmp_path}: arm covers {arm.sum()} px "
+          f"({100 * arm.mean():.1f} % of {width}x{height}), "
+          f"box x {cols.min() if arm.any() else '-'}..{cols.max() if arm.any() else '-'}, "
+          f"y {rows.min() if arm.any() else '-'}..{rows.max() if arm.any() else '-'}")
+    assert arm.mean() > 0.005, "the canvas shows no arm"
+    # Framed: the arm spans a good part of the view and is not cut by the edges.
+    assert rows.max() - rows.min() > 0.2 * height
+    assert rows.min() > 2 and cols.min() > 2 and rows.max() < height - 3 \
+        and cols.max() < width - 3
+
+    hsv = mcolors.rgb_to_hsv(shot[arm])
+    blue_hsv, silver_hsv, dark_hsv = (mcolors.rgb_to_hsv(np.array(c[:3]))
+                                      for c in (UR_BLUE, SILVER, DARK))
+    blue = (_hue_distance(hsv[:, 0], blue_hsv[0]) < 20 / 360) & (hsv[:, 1] > 0.4 * blue_hsv[1])
+    silver = (hsv[:, 1] < silver_hsv[1] + 0.08) & (hsv[:, 2] > 0.6 * silver_hsv[2])
+    dark = hsv[:, 2] < dark_hsv[2] + 0.12
+    fractions = {name: float(mask.mean()) for name, mask in
+                 (("blue", blue), ("silver", silver), ("dark", dark))}
+    print(f"colour fractions of the arm's pixels: {fractions}")
+    assert fractions["silver"] > 0.3, fractions
+    assert fractions["blue"] > 0.03, fractions
+    assert fractions["dark"] > 0.02, fractions
