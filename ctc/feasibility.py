@@ -184,7 +184,6 @@ def check_trajectory(trajectory: JointTrajectory, spec: ConstraintSpec,
     excess: dict[str, float] = {}
 
     q_c = trajectory.coefficients
-    h = np.diff(trajectory.breaks_s)
     q_lo, q_hi = polynomial_range(trajectory.breaks_s, q_c)
     span = spec.position_max_rad - spec.position_min_rad
     below = (spec.position_min_rad[None, :] - q_lo) / span[None, :]

@@ -26,7 +26,7 @@ planner's output online when limits change while it runs.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 
 import numpy as np
@@ -34,7 +34,7 @@ import numpy as np
 from ctc import qpso
 from ctc.critical import derated_acceleration_scale, torque_scale
 from ctc.feasibility import polynomial_range, segment_abs_max
-from ctc.path import ArcLength, JointPath, spline_path
+from ctc.path import ArcLength, JointPath, arc_third_derivative, spline_path
 from ctc.planner import Planner, PlannerKind, PlanningError, PlanOutput, PlanStatus
 from ctc.problem import PlanningProblem
 from ctc.reference import (
@@ -46,7 +46,7 @@ from ctc.reference import (
 )
 from ctc.retiming import (
     PathRows,
-    RetimingInfeasible,
+    RetimingInfeasibleError,
     TimeLawGrid,
     constraint_rows,
     time_optimal_grid,
@@ -94,10 +94,12 @@ class ImprovedCtcConfig:
     grid_intervals: int = 200
     selection_grid_intervals: int = 40
     grid_turn_rad: float = 0.02
+    jerk_curvature_share: float = 0.5
     samples_per_segment: int = 16
     smoothing_window_s: float = 0.004
     knot_spacing_s: float = 0.004
     torque_utilisation: float = 0.995
+    repair_rounds: int = 3
     velocity_bound_search_rel: float = 4.0
 
     def __post_init__(self) -> None:
@@ -152,7 +154,11 @@ class Prepared:
 
 @dataclass(frozen=True)
 class Retimed:
-    """A smoothed time law in arc length, with its grid solution and constraint rows."""
+    """A smoothed time law in arc length, with its grid solution and constraint rows.
+
+    ``time_scale`` records a uniform slow-down applied after the fact (the law itself is
+    kept as retimed).
+    """
 
     arc: ArcLength
     law: TimeLaw
@@ -160,6 +166,10 @@ class Retimed:
     grid: TimeLawGrid
     window_s: float
     dwell_caps: int
+    time_scale: float = 1.0
+
+    def time_scaled(self, factor: float) -> Retimed:
+        return replace(self, time_scale=self.time_scale * factor)
 
 
 @dataclass(frozen=True)
@@ -275,17 +285,18 @@ class ImprovedCtcPlanner(Planner):
                                _torque_margin(spec, self.config.torque_utilisation), model)
         return Prepared(arc, start, end, rows, speed_0**2, speed_e**2)
 
-    def solve_grid(self, prepared: Prepared, caps: tuple[SpeedCap, ...] = ()) -> TimeLawGrid:
+    def solve_grid(self, prepared: Prepared, caps: tuple[SpeedCap, ...] = (),
+                   pointwise_cap: np.ndarray | None = None) -> TimeLawGrid:
         """The time-optimal grid solution (Eq. 14 bounds) under optional speed caps."""
-        cap = None
+        cap = None if pointwise_cap is None else pointwise_cap.copy()
         if caps:
-            cap = np.full(prepared.rows.s.shape, np.inf)
+            cap = np.full(prepared.rows.s.shape, np.inf) if cap is None else cap
             for c in caps:
                 inside = (prepared.rows.s >= c.sigma_lo) & (prepared.rows.s <= c.sigma_hi)
                 cap[inside] = np.minimum(cap[inside], c.b_max)
         try:
             return time_optimal_grid(prepared.rows, prepared.b_start, prepared.b_end, cap)
-        except RetimingInfeasible as exc:
+        except RetimingInfeasibleError as exc:
             raise PlanningError(f"the limits cannot be met along the path: {exc}",
                                 planner=self.name, status=PlanStatus.INFEASIBLE,
                                 details={"arc_length_rad": exc.s}) from exc
@@ -293,48 +304,91 @@ class ImprovedCtcPlanner(Planner):
     def retime(self, path: JointPath, boundary: dict[str, float], spec: ConstraintSpec,
                model: UR5eModel | None) -> Retimed:
         """Time-optimal law along ``path`` in arc length, made smooth (and jerk-limited)."""
-        window, caps = self.config.smoothing_window_s, ()
+        window, caps, curvature_cap = self.config.smoothing_window_s, (), None
         if spec.jerk_max_rad_s3 is not None:
-            window, caps = self._jerk_window(path, boundary, spec, model)
+            window, caps, curvature_cap = self._jerk_window(path, boundary, spec, model)
         prepared = self.prepare(path, boundary, spec, model, window)
-        grid = self.solve_grid(prepared, caps)
+        pointwise = None
+        if curvature_cap is not None:
+            pointwise = np.interp(prepared.rows.s, curvature_cap[0], curvature_cap[1])
+        grid = self.solve_grid(prepared, caps, pointwise)
         law = box_filtered(time_law_from_grid(grid), window, prepared.start.acceleration,
                            prepared.end.acceleration)
         return Retimed(prepared.arc, law, prepared.rows, grid, window, len(caps))
 
     def _jerk_window(self, path: JointPath, boundary: dict[str, float], spec: ConstraintSpec,
-                     model: UR5eModel | None) -> tuple[float, tuple[SpeedCap, ...]]:
-        """The averaging window and speed caps that keep the jerk limit.
+                     model: UR5eModel | None,
+                     ) -> tuple[float, tuple[SpeedCap, ...], tuple[np.ndarray, np.ndarray]]:
+        """The averaging window, dwell caps and curvature speed cap that keep the jerk limit.
 
-        The averaged path jerk is (sddot(t) - sddot(t - w)) / w, and a joint's share of it
-        is at most |dq_i/dsigma| / J_i per unit; so with weight = max_i |dq_i/dsigma| / J_i
-        the window w = weight * max|sddot| allows any change of acceleration up to
-        max|sddot| within one window. Where the time-optimal law reverses (full
-        acceleration straight into full braking at a speed peak) the change is twice that;
-        there the speed is capped so the law dwells at the cap for one window, which splits
-        the reversal into two admissible halves (what a jerk-limited optimum does: the speed
-        peak is lowered until the two ramps fit).
+        In arc length sigma, joint jerk is q_s * sigma_ddd + 3 q_ss * sigma_d * sigma_dd +
+        q_sss * sigma_d^3. The curvature terms are held to ``jerk_curvature_share`` of the
+        limit by capping the speed where the path bends or its bending changes; what remains
+        bounds the averaged path jerk (sigma_dd(t) - sigma_dd(t - w)) / w, so the window
+        must reach weight * (change of sigma_dd within w), weight = max |q_s,i| / (J_i -
+        curvature part). Where the time-optimal law reverses (full acceleration into full
+        braking at a speed peak) that change is twice max |sigma_dd|; there the speed is
+        capped so the law dwells for one window, splitting the reversal into two admissible
+        halves (what a jerk-limited optimum does: the peak is lowered until both ramps
+        fit), whenever that is faster than averaging over a wider window.
         """
         prepared = self.prepare(path, boundary, spec, model, 1e-9)
+        rows = prepared.rows
         n = spec.num_joints
-        weight = float(np.max(np.abs(prepared.rows.alpha[:, :n]) / spec.jerk_max_rad_s3[None]))
+        J = spec.jerk_max_rad_s3
         raw = self.solve_grid(prepared)
-        w = max(self.config.smoothing_window_s, weight * float(np.max(np.abs(raw.sdd))))
+        accel = float(np.max(np.abs(raw.sdd)))
+        q_s, q_ss = np.abs(rows.alpha[:, :n]), np.abs(rows.beta[:, :n])
+        q_sss = np.abs(arc_third_derivative(path, prepared.arc.s_at(rows.s)))
+        share = self.config.jerk_curvature_share
+        b_cap = _curvature_jerk_cap(q_ss, q_sss, accel, share * J)
+        curvature_cap = (rows.s.copy(), b_cap)
+        base = self.solve_grid(prepared, (), b_cap)
+        root = np.sqrt(base.b)[:, None]
+        curvature_jerk = q_sss * root**3 + 3.0 * q_ss * root * accel
+        remaining = np.maximum(J[None, :] - curvature_jerk, (1.0 - share) * J[None, :])
+        weight = float(np.max(q_s / remaining))
+        minimum = self.config.smoothing_window_s
+        plain = _plain_jerk_window(base, weight, minimum)
+        dwell = max(minimum, weight * float(np.max(np.abs(base.sdd))))
+        if plain <= dwell * (1.0 + 1e-9):
+            return plain, (), curvature_cap
         caps: list[SpeedCap] = []
-        for lo, peak, hi in _speed_peaks(raw):
-            caps.append(self._dwell_cap(prepared, tuple(caps), raw, lo, peak, hi, w))
-        return w, tuple(caps)
+        for lo, peak, hi in _speed_peaks(base):
+            if _window_variation(base.t, base.sdd, dwell, base.t[lo], base.t[hi]) * weight \
+                    <= dwell * (1.0 + 1e-9):
+                continue
+            cap = self._dwell_cap(prepared, tuple(caps), base, lo, peak, hi, dwell, b_cap)
+            if cap is None:
+                return plain, (), curvature_cap
+            caps.append(cap)
+        capped = self.solve_grid(prepared, tuple(caps), b_cap)
+        if _window_variation(capped.t, capped.sdd, dwell) * weight > dwell * (1.0 + 1e-6):
+            return plain, (), curvature_cap
+        if capped.duration_s + dwell >= base.duration_s + plain:
+            return plain, (), curvature_cap
+        return dwell, tuple(caps), curvature_cap
 
     def _dwell_cap(self, prepared: Prepared, caps: tuple[SpeedCap, ...], raw: TimeLawGrid,
-                   lo: int, peak: int, hi: int, window_s: float) -> SpeedCap:
-        """The highest speed cap on [lo, hi] under which the law dwells >= one window."""
+                   lo: int, peak: int, hi: int, window_s: float,
+                   pointwise: np.ndarray | None) -> SpeedCap | None:
+        """The highest speed cap on [lo, hi] under which the law dwells >= one window.
+
+        None when that cap would have to be below a quarter of the peak's speed^2 (a
+        narrow peak: a wider window is then cheaper than crawling through a dwell).
+        """
         s = prepared.rows.s
-        low, high = 0.0, float(raw.b[peak])
-        best = SpeedCap(float(s[lo]), float(s[hi]), 0.0)
+        peak_b = float(raw.b[peak])
+        low, high = 0.25 * peak_b, peak_b
+        floor = SpeedCap(float(s[lo]), float(s[hi]), low)
+        if _dwell_time(self.solve_grid(prepared, (*caps, floor), pointwise), lo, hi,
+                       low) < window_s:
+            return None
+        best = floor
         for _ in range(40):
             beta = 0.5 * (low + high)
             cap = SpeedCap(float(s[lo]), float(s[hi]), beta)
-            grid = self.solve_grid(prepared, (*caps, cap))
+            grid = self.solve_grid(prepared, (*caps, cap), pointwise)
             if _dwell_time(grid, lo, hi, beta) >= window_s:
                 low, best = beta, cap
             else:
@@ -383,15 +437,56 @@ class ImprovedCtcPlanner(Planner):
 
     def _plan_piece(self, path: JointPath, boundary: dict[str, float], spec: ConstraintSpec,
                     model: UR5eModel | None) -> PieceResult:
-        """Retime, smooth, compose and critically scale one stop-free piece of path."""
+        """Retime, smooth and compose one stop-free piece, then make it touch its limits.
+
+        The finished trajectory is measured against ``spec`` (exactly for the kinematic
+        limits, at every grid point for torque) as critical scales. Between rests a uniform
+        time scale does this exactly (the seed's critical T). A piece that starts or ends
+        moving would lose its boundary state under a time scale, so instead the limits that
+        overshoot between grid points are tightened by their excess and the piece retimed.
+        """
         _check_path_range(path, spec, self.name)
-        retimed = self.retime(path, boundary, spec, model)
-        waypoint_sigma = retimed.arc.sigma(path.waypoint_s[1:-1])
-        trajectory = compose(retimed.arc.geometry, retimed.law, self.config.knot_spacing_s,
-                             spec.joint_names, crossing_times(retimed.law, waypoint_sigma))
-        trajectory, scales = self._play_at_critical_scale(trajectory, retimed.law,
-                                                          retimed.rows, spec)
-        return PieceResult(trajectory, retimed.grid.duration_s, retimed.window_s, scales)
+        at_rest = all(boundary[k] == 0.0 for k in boundary)
+        planning = spec
+        rounds = 0
+        while True:
+            retimed = self.retime(path, boundary, planning, model)
+            waypoint_sigma = retimed.arc.sigma(path.waypoint_s[1:-1])
+            trajectory = compose(retimed.arc.geometry, retimed.law, self.config.knot_spacing_s,
+                                 spec.joint_names, crossing_times(retimed.law, waypoint_sigma))
+            scales = self._critical_scales(trajectory, retimed, spec)
+            factor = max(scales.values())
+            if not np.isfinite(factor) or factor <= 0.0:
+                raise PlanningError(f"no time scale keeps every limit (scales {scales})",
+                                    planner=self.name, status=PlanStatus.INFEASIBLE,
+                                    details={"scales": scales})
+            if at_rest:
+                factor *= 1.0 + 1e-9  # land just inside, not on, the binding limit
+                trajectory = trajectory.time_scaled(factor)
+                retimed = retimed.time_scaled(factor)
+                break
+            if factor <= 1.0 + 1e-12 or rounds >= self.config.repair_rounds:
+                break
+            planning = _tightened(planning, scales)
+            rounds += 1
+        final = self._critical_scales(trajectory, retimed, spec)
+        if max(final.values()) > 1.0 + 1e-9:
+            raise PlanningError(
+                f"the trajectory still breaks a limit after {rounds} repair rounds ({final})",
+                planner=self.name, status=PlanStatus.LIMITS_VIOLATED, details={"scales": final})
+        figures = {**{k: float(v) for k, v in scales.items()}, "repair_rounds": rounds,
+                   "applied_time_scale": float(factor) if at_rest else 1.0}
+        return PieceResult(trajectory, retimed.grid.duration_s, retimed.window_s, figures)
+
+    def _critical_scales(self, trajectory: JointTrajectory, retimed: Retimed,
+                         spec: ConstraintSpec) -> dict[str, float]:
+        """Critical scale of every limit of ``spec`` for this trajectory (1 = touching)."""
+        scales = kinematic_scales(trajectory, spec)
+        if spec.torque_max_Nm is not None and retimed.rows.torque_gravity is not None:
+            scales["torque"] = grid_torque_scale(retimed.law, retimed.rows, spec,
+                                                 self.config.torque_utilisation,
+                                                 retimed.time_scale)
+        return scales
 
     def _heuristic_reference(self, task: ReferenceTask, spec: ConstraintSpec,
                              ) -> tuple[np.ndarray, np.ndarray]:
@@ -412,27 +507,6 @@ class ImprovedCtcPlanner(Planner):
                                           task.start_velocity_rad_s, task.end_velocity_rad_s)
         return durations, velocities
 
-    def _play_at_critical_scale(self, trajectory: JointTrajectory, law: TimeLaw,
-                                rows: PathRows, spec: ConstraintSpec,
-                                ) -> tuple[JointTrajectory, dict[str, float]]:
-        """Slow (or speed) the trajectory uniformly so the binding limit is just touched."""
-        scales = kinematic_scales(trajectory, spec)
-        if spec.torque_max_Nm is not None and rows.names and len(rows.names) > spec.num_joints:
-            scales["torque"] = grid_torque_scale(law, rows, spec, self.config.torque_utilisation)
-        factor = max(scales.values())
-        if not np.isfinite(factor) or factor <= 0.0:
-            raise PlanningError(f"no time scale keeps every limit (scales {scales})",
-                                planner=self.name, status=PlanStatus.INFEASIBLE,
-                                details={"scales": scales})
-        if abs(factor - 1.0) > 1e-12:
-            trajectory = trajectory.time_scaled(factor)
-        after = kinematic_scales(trajectory, spec)
-        if max(after.values()) > 1.0 + 1e-9:
-            raise PlanningError(f"the scaled trajectory still breaks a limit ({after})",
-                                planner=self.name, status=PlanStatus.LIMITS_VIOLATED,
-                                details={"scales": after})
-        return trajectory, {**{k: float(v) for k, v in scales.items()}, "applied": factor}
-
 
 def kinematic_scales(trajectory: JointTrajectory, spec: ConstraintSpec) -> dict[str, float]:
     """Exact critical scales of velocity, (derated) acceleration and jerk."""
@@ -452,23 +526,45 @@ def kinematic_scales(trajectory: JointTrajectory, spec: ConstraintSpec) -> dict[
 
 
 def grid_torque_scale(law: TimeLaw, rows: PathRows, spec: ConstraintSpec,
-                      utilisation: float) -> float:
-    """Torque critical scale at every grid point under the final law (no new dynamics)."""
+                      utilisation: float, time_scale: float = 1.0) -> float:
+    """Torque critical scale at every grid point under the final law (no new dynamics).
+
+    ``time_scale`` is a uniform slow-down already applied to the law's trajectory.
+    """
     n = spec.num_joints
     t = crossing_times(law, rows.s)
-    sd = law.evaluate(t, 1)
-    sdd = law.evaluate(t, 2)
+    sd = law.evaluate(t, 1) / time_scale
+    sdd = law.evaluate(t, 2) / time_scale**2
     m, c = rows.alpha[:, n:2 * n], rows.beta[:, n:2 * n]
-    tau_max = utilisation * spec.torque_max_Nm
-    # rows store lo = -tau_max - g with the planning margin already applied
-    g = -(rows.lo[:, n:2 * n] + tau_max[None, :])
+    g = rows.torque_gravity
     tau = m * sdd[:, None] + c * (sd**2)[:, None] + g
     return float(np.max(torque_scale(tau, g, spec.torque_max_Nm * utilisation)))
 
 
-def _torque_margin(spec: ConstraintSpec, utilisation: float) -> ConstraintSpec:
-    from dataclasses import replace
+def _tightened(spec: ConstraintSpec, scales: dict[str, float]) -> ConstraintSpec:
+    """The spec with each overshooting limit reduced by its excess (and 0.01% more).
 
+    A critical scale f means velocity overshoots by f, acceleration and torque by f^2,
+    jerk by f^3; the derating coefficient shrinks with the acceleration it derates.
+    """
+    def factor(name: str, power: int) -> float:
+        f = scales.get(name, 1.0)
+        return 1.0 if f <= 1.0 else (1.0 - 1e-4) / f**power
+
+    accel = factor("acceleration", 2)
+    changes: dict[str, object] = {
+        "velocity_max_rad_s": spec.velocity_max_rad_s * factor("velocity", 1),
+        "acceleration_max_rad_s2": spec.acceleration_max_rad_s2 * accel,
+        "velocity_derating_per_s": spec.velocity_derating_per_s * accel,
+    }
+    if spec.jerk_max_rad_s3 is not None:
+        changes["jerk_max_rad_s3"] = spec.jerk_max_rad_s3 * factor("jerk", 3)
+    if spec.torque_max_Nm is not None:
+        changes["torque_max_Nm"] = spec.torque_max_Nm * factor("torque", 2)
+    return replace(spec, **changes)
+
+
+def _torque_margin(spec: ConstraintSpec, utilisation: float) -> ConstraintSpec:
     if spec.torque_max_Nm is None or utilisation == 1.0:
         return spec
     return replace(spec, torque_max_Nm=spec.torque_max_Nm * utilisation)
@@ -490,6 +586,66 @@ def curvature_adapted_grid(arc: ArcLength, sigma_0: float, sigma_e: float, inter
     grid = np.interp(np.linspace(lo, hi, count + 1), mass, probe)
     grid[0], grid[-1] = sigma_0, sigma_e
     return grid
+
+
+def _curvature_jerk_cap(q_ss: np.ndarray, q_sss: np.ndarray, accel: float,
+                        budget: np.ndarray) -> np.ndarray:
+    """Largest b (K,) with |q_sss| b^1.5 + 3 |q_ss| sqrt(b) accel <= budget on every joint.
+
+    The left side increases with x = sqrt(b): bisection on x per point and joint.
+    """
+    def excess(x: np.ndarray) -> np.ndarray:
+        return q_sss * x**3 + 3.0 * q_ss * x * accel - budget[None, :]
+
+    hi = np.full(q_ss.shape, 1.0)
+    for _ in range(60):
+        grow = excess(hi) < 0.0
+        if not np.any(grow):
+            break
+        hi = np.where(grow, hi * 4.0, hi)
+    unbounded = excess(hi) < 0.0
+    lo = np.zeros_like(hi)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        below = excess(mid) <= 0.0
+        lo = np.where(below, mid, lo)
+        hi = np.where(below, hi, mid)
+    x = np.where(unbounded, np.inf, lo)
+    return np.min(x, axis=1) ** 2
+
+
+def _window_variation(times: np.ndarray, sdd: np.ndarray, w: float,
+                      t_from: float = -np.inf, t_to: float = np.inf) -> float:
+    """max |sddot(t) - sddot(t - w)| for piecewise-constant sddot (N,) on ``times`` (N+1,).
+
+    Outside the raw law sddot is taken as 0 (rest); only t in [t_from, t_to + w] counts.
+    """
+    probes = np.union1d(times[:-1], times[:-1] + w)
+    probes = probes[(probes >= t_from) & (probes <= min(t_to + w, times[-1] + w))]
+    if probes.size == 0:
+        return 0.0
+
+    def value(t: np.ndarray) -> np.ndarray:
+        idx = np.searchsorted(times, t, side="right") - 1
+        inside = (idx >= 0) & (idx < sdd.size)
+        return np.where(inside, sdd[np.clip(idx, 0, sdd.size - 1)], 0.0)
+
+    return float(np.max(np.abs(value(probes) - value(probes - w))))
+
+
+def _plain_jerk_window(raw: TimeLawGrid, weight: float, minimum: float) -> float:
+    """Smallest window w >= minimum with weight * window variation(w) <= w (no dwell).
+
+    The variation grows with w, so iterate w <- weight * variation(w) down from the full
+    range of the raw acceleration, which surely suffices.
+    """
+    w = max(minimum, weight * float(np.max(raw.sdd) - min(float(np.min(raw.sdd)), 0.0)))
+    for _ in range(40):
+        needed = max(minimum, weight * _window_variation(raw.t, raw.sdd, w))
+        if needed >= w * (1.0 - 1e-9):
+            break
+        w = needed
+    return w
 
 
 def _speed_peaks(grid: TimeLawGrid) -> list[tuple[int, int, int]]:

@@ -152,9 +152,13 @@ class ArcLength:
         s = lo + _hermite_inverse_fraction(sigma - self._cumulative[idx], span, hi - lo,
                                            self._edge_speed[idx], self._edge_speed[idx + 1])
         s = np.clip(s, lo, hi)
-        # Newton from the Hermite guess (error ~1e-7) converges quadratically.
-        for _ in range(2):
+        # Newton from the Hermite guess converges quadratically; where the speed varies
+        # steeply inside a table interval it needs more steps, so iterate to tolerance.
+        tolerance = 1e-14 * max(1.0, self.total)
+        for _ in range(12):
             error = self._cumulative[idx] + self._integrate(lo, s) - sigma
+            if np.max(np.abs(error)) <= tolerance:
+                break
             speed = self._speed(s)
             step = np.where(speed > 0.0, error / np.where(speed > 0.0, speed, 1.0), 0.0)
             s = np.clip(s - step, lo, hi)
@@ -198,3 +202,20 @@ def _hermite_inverse_fraction(d_sigma: np.ndarray, span: np.ndarray, width: np.n
     x2, x3 = x * x, x * x * x
     frac = (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) + (x3 - x2) * m1
     return np.nan_to_num(frac) * width
+
+
+def arc_third_derivative(path: JointPath, s: np.ndarray) -> np.ndarray:
+    """d3q/dsigma3 (K, n) at path coordinates s, from the path's first three derivatives.
+
+    With L = ||dq/ds||: q_sigma = (dq/ds)/L, q_sigma_sigma = (d2q/ds2 - (dq/ds) L_s/L)/L^2,
+    and one more derivative d/dsigma = (1/L) d/ds.
+    """
+    d1, d2, d3 = path.evaluate(s, 1), path.evaluate(s, 2), path.evaluate(s, 3)
+    L = np.maximum(np.linalg.norm(d1, axis=1, keepdims=True), 1e-300)
+    Lp = np.sum(d1 * d2, axis=1, keepdims=True) / L
+    Lpp = (np.sum(d2 * d2, axis=1, keepdims=True) + np.sum(d1 * d3, axis=1, keepdims=True)) / L \
+        - Lp**2 / L
+    inner = d2 - d1 * Lp / L  # numerator of q_sigma_sigma
+    d_inner = d3 - d2 * Lp / L - d1 * (Lpp / L - Lp**2 / L**2)
+    derivative = d_inner / L**2 - 2.0 * inner * Lp / L**3  # d/ds of q_sigma_sigma
+    return derivative / L

@@ -15,6 +15,7 @@ Everything here is vectorised over a whole swarm of candidate references.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -139,7 +140,7 @@ def path_time_estimates(task: ReferenceTask, durations_s: np.ndarray,
     :func:`critical_durations`.
     """
     c = segment_coefficients(task, durations_s, velocities)  # (P, M, 6, n)
-    P, M = durations_s.shape
+    P = durations_s.shape[0]
     tau = np.linspace(0.0, 1.0, samples_per_segment)
     X = _local_powers(tau, durations_s)
     k = np.arange(6, dtype=float)
@@ -262,7 +263,7 @@ def split_at_stops(task: ReferenceTask, durations_s: np.ndarray,
     bounds = [0, *stops, task.segments]
     pieces = []
     zero = np.zeros(n)
-    for a, b in zip(bounds[:-1], bounds[1:]):
+    for a, b in itertools.pairwise(bounds):
         sub = ReferenceTask(
             task.waypoints_rad[a:b + 1],
             task.start_velocity_rad_s if a == 0 else zero,

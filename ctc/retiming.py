@@ -33,7 +33,7 @@ ALPHA_EPS = 1e-12
 INF = np.inf
 
 
-class RetimingInfeasible(Exception):
+class RetimingInfeasibleError(Exception):
     """The path cannot be traversed under the bounds (carries where and why)."""
 
     def __init__(self, message: str, s: float) -> None:
@@ -53,6 +53,7 @@ class PathRows:
     kappa: np.ndarray
     b_max: np.ndarray
     names: tuple[str, ...]
+    torque_gravity: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -108,8 +109,9 @@ def constraint_rows(s: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarra
     vmax = utilisation * spec.velocity_max_rad_s
     with np.errstate(divide="ignore"):
         b_vel = np.min(np.where(np.abs(dq) > ALPHA_EPS, (vmax / np.abs(dq)) ** 2, INF), axis=1)
+    gravity = g if len(names) > dq.shape[1] else None
     return PathRows(s, np.hstack(alpha), np.hstack(beta), np.hstack(lo), np.hstack(hi),
-                    np.hstack(kappa), b_vel, tuple(names))
+                    np.hstack(kappa), b_vel, tuple(names), gravity)
 
 
 def bound_lines(rows: PathRows) -> tuple[np.ndarray, ...]:
@@ -206,7 +208,7 @@ def backward_pass(rows: PathRows, lines: tuple[np.ndarray, ...], mvc: np.ndarray
     lp, lq, lr = lines[0], lines[1], lines[2]
     N = s.size - 1
     if b_end > mvc[N] * (1 + 1e-9) + 1e-12:
-        raise RetimingInfeasible(
+        raise RetimingInfeasibleError(
             f"the end path speed^2 {b_end:.6g} exceeds the limit {mvc[N]:.6g} there", s[N])
     inv2d = 1.0 / (2.0 * np.diff(s))
     A = lq[:-1] + inv2d[:, None]
@@ -222,7 +224,6 @@ def backward_pass(rows: PathRows, lines: tuple[np.ndarray, ...], mvc: np.ndarray
     k_next = K[N]
     mvc_list = mvc.tolist()
     inv_list = inv2d.tolist()
-    sqrt = math.sqrt
     for k in range(N - 1, -1, -1):
         best = mvc_list[k]
         reach = k_next * inv_list[k]
@@ -261,14 +262,14 @@ def forward_pass(rows: PathRows, lines: tuple[np.ndarray, ...], K: np.ndarray,
     Each interval's acceleration also respects every row at the interval's far end, where
     b has grown to b + 2 ds sddot (exact in y = sqrt(b_next): each row is a quadratic in y),
     so acceleration phases do not overshoot between grid points, e.g. under the derated
-    bound, which tightens as the speed grows. Raises RetimingInfeasible where even the
+    bound, which tightens as the speed grows. Raises RetimingInfeasibleError where even the
     largest allowed acceleration is below the lower bound.
     """
     s = rows.s
     N = s.size - 1
     up, uq, ur = lines[3], lines[4], lines[5]
     if b_start > K[0] * (1 + 1e-9) + 1e-12:
-        raise RetimingInfeasible(
+        raise RetimingInfeasibleError(
             f"the start path speed^2 {b_start:.6g} exceeds the controllable {K[0]:.6g}", s[0])
     finite = np.isfinite(up[:-1])
     offsets = np.concatenate([[0], np.cumsum(finite.sum(axis=1))]).tolist()
@@ -372,7 +373,7 @@ def _check_lower_bounds(rows: PathRows, lines: tuple[np.ndarray, ...], b: np.nda
     short = sdd < lower - 1e-9 * np.maximum(1.0, np.abs(lower))
     if np.any(short):
         k = int(np.flatnonzero(short)[0])
-        raise RetimingInfeasible(
+        raise RetimingInfeasibleError(
             f"no feasible path acceleration at s = {rows.s[k]:.6g} (needs >= "
             f"{lower[k]:.6g}, allowed <= {sdd[k]:.6g})", rows.s[k])
 
@@ -383,14 +384,14 @@ def grid_times(s: np.ndarray, b: np.ndarray) -> np.ndarray:
     speed_sum = root[:-1] + root[1:]
     if np.any(speed_sum <= 0.0):
         k = int(np.flatnonzero(speed_sum <= 0.0)[0])
-        raise RetimingInfeasible(f"the path speed is zero on [{s[k]:.6g}, {s[k + 1]:.6g}]",
+        raise RetimingInfeasibleError(f"the path speed is zero on [{s[k]:.6g}, {s[k + 1]:.6g}]",
                                  s[k])
     return np.concatenate([[0.0], np.cumsum(2.0 * np.diff(s) / speed_sum)])
 
 
 def time_optimal_grid(rows: PathRows, b_start: float = 0.0, b_end: float = 0.0,
                       mvc_cap: np.ndarray | None = None) -> TimeLawGrid:
-    """The time-optimal time law on the rows' grid (raises RetimingInfeasible)."""
+    """The time-optimal time law on the rows' grid (raises RetimingInfeasibleError)."""
     lines = bound_lines(rows)
     mvc = maximum_velocity_curve(rows, lines)
     if mvc_cap is not None:
@@ -398,7 +399,7 @@ def time_optimal_grid(rows: PathRows, b_start: float = 0.0, b_end: float = 0.0,
     interior = mvc[1:-1]
     if interior.size and np.any(interior <= 0.0):
         k = int(np.flatnonzero(interior <= 0.0)[0]) + 1
-        raise RetimingInfeasible(f"the limits leave no speed at s = {rows.s[k]:.6g}",
+        raise RetimingInfeasibleError(f"the limits leave no speed at s = {rows.s[k]:.6g}",
                                  rows.s[k])
     K = backward_pass(rows, lines, mvc, b_end)
     b, sdd = forward_pass(rows, lines, K, b_start)

@@ -158,10 +158,14 @@ def box_filtered(law: TimeLaw, window_s: float, start_acceleration: float = 0.0,
 
 
 def _dedupe(breaks: np.ndarray, tol: float = 1e-12) -> np.ndarray:
-    keep = np.concatenate([[True], np.diff(breaks) > tol])
-    out = breaks[keep]
-    out[-1] = breaks[-1]
-    return out
+    """Sorted breaks with any closer than ``tol`` to the previous kept one dropped."""
+    keep = [0]
+    for i in range(1, breaks.size):
+        if breaks[i] - breaks[keep[-1]] > tol:
+            keep.append(i)
+    if keep[-1] != breaks.size - 1:
+        keep[-1] = breaks.size - 1  # the end always stays
+    return breaks[keep]
 
 
 def crossing_times(law: TimeLaw, levels: np.ndarray) -> np.ndarray:
@@ -192,6 +196,8 @@ def crossing_times(law: TimeLaw, levels: np.ndarray) -> np.ndarray:
     return law.breaks_s[idx] + x
 
 
+MIN_KNOT_GAP_S = 2e-4
+
 Geometry = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
@@ -205,10 +211,15 @@ def compose(geometry: Geometry, law: TimeLaw, max_knot_spacing_s: float,
     quintic follows the composite to O(h^6). ``extra_knots_s`` (e.g. the instants the
     waypoints are passed) are included so the trajectory is exact there.
     """
-    knots = law.breaks_s
+    # A quintic over a sliver of time amplifies rounding in its knot data by 1/h^3 in jerk:
+    # keep knots at least MIN_KNOT_GAP_S apart (the composite is smooth across a dropped
+    # break), keeping the extra knots (waypoint passages) and dropping breaks next to them.
+    knots = _dedupe(law.breaks_s, MIN_KNOT_GAP_S)
     if extra_knots_s is not None and extra_knots_s.size:
-        knots = np.union1d(knots, extra_knots_s)
-    knots = _subdivide(_dedupe(knots), max_knot_spacing_s)
+        near = np.min(np.abs(knots[:, None] - extra_knots_s[None, :]), axis=1) < MIN_KNOT_GAP_S
+        near[0] = near[-1] = False
+        knots = np.union1d(knots[~near], extra_knots_s)
+    knots = _subdivide(knots, max_knot_spacing_s)
     s = law.evaluate(knots)
     sd = law.evaluate(knots, 1)
     sdd = law.evaluate(knots, 2)

@@ -186,17 +186,28 @@ def plan_durations(q: np.ndarray, v_start: np.ndarray, v_end: np.ndarray,
     """Fixed point of (durations -> heuristic velocities -> critical durations).
 
     Every iterate is feasible (each T is critical for its velocities); the shortest total
-    is kept. Returns durations (N-1,), velocities (N, n) and figures of the iteration.
+    is kept. The first iterate stops at every waypoint; when the heuristic's velocities
+    make some segment infeasible (its cubic leaves the position range for every T), the
+    iteration ends there with the best feasible iterate, and the figures say so. Returns
+    durations (N-1,), velocities (N, n) and figures of the iteration.
     """
     zero = np.zeros_like(q)
     velocities = np.vstack([v_start, zero[1:-1], v_end])
     best: tuple[float, np.ndarray, np.ndarray] | None = None
     history = []
     previous = None
+    stopped = None
     for iteration in range(config.max_velocity_iterations):
-        durations = np.array([
-            critical_duration(q[k], q[k + 1] - q[k], velocities[k], velocities[k + 1], limits)
-            for k in range(q.shape[0] - 1)])
+        try:
+            durations = np.array([
+                critical_duration(q[k], q[k + 1] - q[k], velocities[k], velocities[k + 1],
+                                  limits)
+                for k in range(q.shape[0] - 1)])
+        except PlanningError as exc:
+            if best is None:
+                raise
+            stopped = f"iteration {iteration + 1}: {exc}"
+            break
         total = float(durations.sum())
         history.append(total)
         if best is None or total < best[0]:
@@ -207,7 +218,8 @@ def plan_durations(q: np.ndarray, v_start: np.ndarray, v_end: np.ndarray,
         previous = durations
         velocities = heuristic_velocities(q, durations, v_start, v_end)
     assert best is not None  # the loop runs at least once
-    return best[1], best[2], {"iterations": iteration + 1, "duration_history_s": history}
+    return best[1], best[2], {"iterations": iteration + 1, "duration_history_s": history,
+                              "heuristic_stopped": stopped}
 
 
 class TraditionalCtcPlanner(Planner):

@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
+
+from verification.commands._common import (
+    add_problem_arguments,
+    positive_int,
+    problem_from_args,
+    require_output_directory,
+)
 
 HELP = "run every planner on one problem, verify each output, print and write a table"
 ORDER = 30
@@ -21,34 +27,16 @@ def _planner_list(text: str) -> tuple[str, ...]:
     return names
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
-    return value
-
-
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--waypoints", default="table1", metavar="table1|FILE.csv",
-                        help="waypoints: the seed's table1 (default) or a q1..qn CSV [rad]")
-    parser.add_argument("--spec", default="table2",
-                        help="built-in spec (table2, table2-derated, payload5) or a .toml "
-                             "file (default: table2)")
-    parser.add_argument("--payload", type=float, metavar="KG",
-                        help="override the spec's flange payload [kg]")
-    parser.add_argument("--jerk-max", type=float, metavar="X",
-                        help="override the spec's jerk limit, every joint [rad/s^3]")
+    add_problem_arguments(parser)
     parser.add_argument("--planners", type=_planner_list, default=_PLANNER_NAMES,
                         metavar="LIST",
                         help="comma-separated planners to run (default: all four: "
                              + ",".join(_PLANNER_NAMES) + ")")
-    parser.add_argument("--grid", type=_positive_int, default=None, metavar="N",
+    parser.add_argument("--grid", type=positive_int, default=None, metavar="N",
                         help="grid intervals of the drake and toppra baselines "
                              "(default: their config's, 100)")
-    parser.add_argument("--repeat", type=_positive_int, default=1, metavar="N",
+    parser.add_argument("--repeat", type=positive_int, default=1, metavar="N",
                         help="timed runs per planner after one warm-up; solve time is "
                              "their median (default: 1)")
     parser.add_argument("--drake-toppra", action="store_true",
@@ -69,20 +57,13 @@ def run(args: argparse.Namespace) -> int:
         DrakeToppraConfig,
         DrakeToppraPlanner,
     )
-    from ctc.errors import InputFileError
     from ctc.files import write_text_atomic
     from ctc.planner import PlannerKind
-    from ctc.problem import PlanningProblem
-    from ctc.spec import load_spec
     from ctc.toppra_planner import ToppraConfig, ToppraPlanner
-    from ctc.waypoints import load_waypoints
     from verification.compare import compare, format_comparison
 
-    if args.json is not None and not Path(args.json).parent.is_dir():
-        raise InputFileError("output directory does not exist", path=args.json)
-    spec = load_spec(args.spec).with_overrides(payload_kg=args.payload,
-                                                jerk_max_rad_s3=args.jerk_max)
-    problem = PlanningProblem(load_waypoints(args.waypoints), spec)
+    require_output_directory(args.json)
+    problem = problem_from_args(args)
     planners = {}
     if args.grid is not None:
         planners = {
