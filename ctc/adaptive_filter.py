@@ -28,7 +28,7 @@ theta = (r, w).
 on their boxes). J penalises the limit violations predicted over a short horizon by the
 filter's own response from the current state, and rewards progress:
 
-    J = w_v sum_j sum_rows relu(g_row,j)^2 + w_c sum_j relu(sigma_dot_j - sqrt(cap_j))^2
+    J = w_v mean_(j,rows) relu(g_row,j)^2 + w_c mean_j relu(sigma_dot_j - sqrt(cap_j))^2
         + w_p (r_max - r)^2 + w_b ((w - w0) / w0)^2
 
 with g the normalised excess of each acceleration row and of each velocity limit at the
@@ -69,8 +69,10 @@ from enum import Enum
 
 import numpy as np
 
+from ctc.feasibility import segment_abs_max
 from ctc.retiming import (
     ALPHA_EPS,
+    PathRows,
     backward_pass,
     bound_lines,
     constraint_rows,
@@ -97,11 +99,11 @@ class FilterConfig:
 
     period_s: float = 0.002
     rate_max: float = 1.0
-    bandwidth_per_s: float = 40.0
-    bandwidth_min_per_s: float = 5.0
-    bandwidth_max_per_s: float = 200.0
-    rate_step: float = 0.5
-    bandwidth_step_per_s: float = 50.0
+    bandwidth_per_s: float = 20.0
+    bandwidth_min_per_s: float = 2.0
+    bandwidth_max_per_s: float = 100.0
+    rate_step: float = 0.1
+    bandwidth_step_per_s: float = 20.0
     gradient_steps: int = 1
     horizon_points: int = 12
     horizon_stride: int = 2
@@ -109,8 +111,9 @@ class FilterConfig:
     weight_capacity: float = 1.0
     weight_progress: float = 0.05
     weight_bandwidth: float = 1e-3
-    lookahead_spacing_s: float = 0.01
-    lookahead_margin: float = 0.02
+    lookahead_spacing_s: float = 0.02
+    lookahead_margin: float = 0.05
+    lookahead_refine: float = 16.0
     torque_rows: bool = True
 
     def __post_init__(self) -> None:
@@ -132,6 +135,8 @@ class FilterConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+        if not (math.isfinite(self.lookahead_refine) and self.lookahead_refine >= 1.0):
+            raise ValueError(f"lookahead_refine must be >= 1, got {self.lookahead_refine!r}")
         if not 0.0 <= self.lookahead_margin < 0.5:
             raise ValueError(f"lookahead_margin must be in [0, 0.5), got "
                              f"{self.lookahead_margin!r}")
@@ -319,13 +324,53 @@ def least_excess_rate(rows: PointRows, b: float) -> float:
     return float(candidates[int(np.argmin(worst))])
 
 
+def reference_usage(reference: JointTrajectory, derating_per_s: np.ndarray,
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """The smallest rated accelerations (n,) [rad/s^2] and velocity limits (n,) [rad/s]
+    under which the reference keeps Eq. 3 / Eq. 9 at rate 1, from its exact segment maxima:
+    a_i,0 >= max |qdd_i| + k_i ||qd|| (the speed bounded per segment, as the planners'
+    own check does). A planner's output may sit a hair past its limits (a TOPP between its
+    grid points); this is what it really needs.
+    """
+    vmax, _ = segment_abs_max(reference, 1)
+    amax, _ = segment_abs_max(reference, 2)
+    speed = np.linalg.norm(vmax, axis=1)[:, None]
+    return (np.max(amax + derating_per_s[None, :] * speed, axis=0), np.max(vmax, axis=0))
+
+
+def _still_rate_bound(a_abs: np.ndarray, kappa: np.ndarray, acc: np.ndarray) -> np.ndarray:
+    """Largest rate x with |q_ref''| x^2 + kappa x <= a_0 (elementwise; inf when nothing
+    bounds it: no curvature and no derating)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        quad = (-kappa + np.sqrt(kappa * kappa + 4.0 * a_abs * acc)) / (2.0 * a_abs)
+        lin = np.where(kappa > 0.0, acc / kappa, np.inf)
+    return np.where(a_abs > 1e-12, quad, lin)
+
+
+def _with_next_rows(rows: PathRows) -> PathRows:
+    """Each grid point's rows together with the next point's (the last keeps its own).
+
+    The backward pass holds a point's rows over the whole interval to the next point; where
+    the reference slows inside an interval (a decelerating cubic, a rest ahead) the rows
+    tighten along it, so the next point's rows are imposed too.
+    """
+    def pair(x: np.ndarray) -> np.ndarray:
+        return np.hstack([x, np.vstack([x[1:], x[-1:]])])
+
+    b_max = np.minimum(rows.b_max, np.append(rows.b_max[1:], rows.b_max[-1]))
+    return PathRows(rows.s, pair(rows.alpha), pair(rows.beta), pair(rows.lo), pair(rows.hi),
+                    pair(rows.kappa), b_max, rows.names + tuple(f"next {n}" for n in rows.names),
+                    None)
+
+
 class AdaptiveScalingFilter:
     """Plays a reference trajectory at the rate the current limits allow (Fig. 2, Eq. 15).
 
     ``spec`` gives the static limits (velocity, acceleration, derating, torque, tolerances;
     the position range is the reference's business); each :meth:`step` may pass new rated
     accelerations and velocity limits. ``reference_limits`` are the (acceleration,
-    velocity) limits the reference was planned to keep (default: the spec's); ``model`` is
+    velocity) limits the reference keeps at rate 1 (default: what it uses,
+    :func:`reference_usage`, measured exactly); ``model`` is
     the arm with the spec's payload for the exact torque rows (None: torque not enforced).
     ``initial_rate`` is the rate at the start (1 for a reference that starts at the
     commanded state; any value when it starts at rest, where the rate moves nothing).
@@ -350,18 +395,23 @@ class AdaptiveScalingFilter:
         self._dt = self.config.period_s
         self._acc = np.array(spec.acceleration_max_rad_s2, dtype=float)
         self._vel = np.array(spec.velocity_max_rad_s, dtype=float)
-        ref_acc, ref_vel = reference_limits if reference_limits is not None \
-            else (self._acc, self._vel)
-        self._ref_acc = np.array(ref_acc, dtype=float)
-        self._ref_vel = np.array(ref_vel, dtype=float)
+        self._derating = np.array(spec.velocity_derating_per_s, dtype=float)
+        if reference_limits is None:
+            reference_limits = reference_usage(reference, self._derating)
+        self._ref_acc = np.array(reference_limits[0], dtype=float)
+        self._ref_vel = np.array(reference_limits[1], dtype=float)
         self._derating = np.array(spec.velocity_derating_per_s, dtype=float)
         self._has_derating = bool(np.any(self._derating > 0.0))
         tol = spec.tolerance
-        slack = [np.full(self._n, tol.acceleration_rad_s2)]
+        # half the spec's tolerance, so that rounding never carries a setpoint past it
+        slack = [np.full(self._n, 0.5 * tol.acceleration_rad_s2)]
         if self.model is not None:
-            slack.append(np.full(self._n, tol.torque_Nm))
+            slack.append(np.full(self._n, 0.5 * tol.torque_Nm))
         self._slack = np.concatenate(slack)
         self._vel_tol = tol.velocity_rad_s
+        self._zeros = np.zeros(self._n)
+        scale = [self._acc] if self.model is None else [self._acc, spec.torque_max_Nm]
+        self._row_scale = np.concatenate(scale)
         cfg = self.config
         self._k = cfg.horizon_stride * np.arange(1, cfg.horizon_points + 1, dtype=float)
         self._offsets = np.concatenate([[0.0, 1.0], self._k]) * self._dt
@@ -369,8 +419,11 @@ class AdaptiveScalingFilter:
         self._theta_hi = np.array([cfg.rate_max, cfg.bandwidth_max_per_s])
         self._alpha = np.array([cfg.rate_step, cfg.bandwidth_step_per_s])
         self._grid = self._lookahead_grid()
+        self._grid_list = self._grid.tolist()
         self._grid_q, self._grid_v, self._grid_a = self._eval.many(self._grid)
+        self._cap_acc = self._acc.copy()
         self.excess_factor = 1.0
+        self._normal_cap: tuple[np.ndarray | None, np.ndarray] = (None, self._acc)
         self._cap_b: np.ndarray | None = None
         self._cap_for: tuple[np.ndarray, np.ndarray] | None = None
         self._full_b: np.ndarray | None = None
@@ -384,14 +437,73 @@ class AdaptiveScalingFilter:
         self.finished = False
         self._refresh_cap()
         cap0 = self.capacity_b(self.sigma)
-        if self.rate * self.rate > cap0:
-            self.rate = math.sqrt(cap0)
+        _, v0, _ = self._eval.at(self.sigma)
+        self.starts_at_rest = float(np.max(np.abs(v0))) <= ALPHA_EPS
+        if self.rate * self.rate > cap0 and self.starts_at_rest:
+            self.rate = math.sqrt(cap0)  # at rest the rate moves nothing yet
+        # A moving start must be inside the controllable set: its rate cannot jump.
+        self.start_viable = self.rate * self.rate <= cap0 * (1.0 + 1e-9)
 
     # -- limits and the controllable set ----------------------------------------------------
     def _lookahead_grid(self) -> np.ndarray:
+        """Grid in reference time: ``lookahead_spacing_s`` apart, up to
+        ``lookahead_refine`` times denser where the reference is slow.
+
+        In its own time the reference's tangent vanishes where it rests (its ends, a full
+        stop), and there the rows say little about the points next to it; a finer grid
+        near those points keeps the controllable set honest.
+        """
+        cfg = self.config
         start, end = self._eval.start_s, self._eval.end_s
-        count = max(math.ceil((end - start) / self.config.lookahead_spacing_s), 2)
-        return np.linspace(start, end, count + 1)
+        count = max(math.ceil((end - start) / cfg.lookahead_spacing_s), 2)
+        probe = np.linspace(start, end, 16 * count + 1)
+        _, v, a = self._eval.many(probe)
+        speed = np.linalg.norm(v, axis=1)
+        top = float(speed.max())
+        if top <= 0.0:
+            return np.linspace(start, end, count + 1)
+        with np.errstate(divide="ignore"):
+            slow = 0.05 * top / speed
+        # where the acceleration swings (a braking phase starts) the rows change within a
+        # few ms; aim at a tenth of the largest acceleration per grid interval there
+        swing = np.max(np.abs(np.diff(a, axis=0)), axis=1) / max(float(np.abs(a).max()),
+                                                                 1e-12)
+        swing = np.concatenate([swing, swing[-1:]]) * 16.0 * 10.0
+        extra = np.minimum(np.maximum(slow, swing), cfg.lookahead_refine - 1.0)
+        density = 1.0 + extra
+        mass = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1])
+                                                * np.diff(probe))]) / cfg.lookahead_spacing_s
+        total = max(math.ceil(mass[-1]), 2)
+        grid = np.interp(np.linspace(0.0, mass[-1], total + 1), mass, probe)
+        grid[0], grid[-1] = start, end
+        return np.union1d(grid, self._jump_points())
+
+    def _jump_points(self) -> np.ndarray:
+        """Both sides of every break where the reference's acceleration jumps.
+
+        Planners whose output is only C1 (the traditional CTC's cubics, a TOPP's piecewise
+        constant path acceleration) switch the rows there; a point just before and just
+        after each jump lets the controllable set carry the new rows back to the old side.
+        """
+        breaks = self._eval.breaks[1:-1]
+        if breaks.size == 0:
+            return breaks
+        eps = 1e-9 * max(self._eval.end_s - self._eval.start_s, 1.0)
+        _, _, a_left = self._eval.many(breaks - eps)
+        _, _, a_right = self._eval.many(breaks + eps)
+        scale = max(float(np.max(np.abs(a_right))), 1e-12)
+        jumps = breaks[np.max(np.abs(a_right - a_left), axis=1) > 1e-6 * scale]
+        return np.concatenate([jumps - eps, jumps + eps])
+
+    def retime(self, rate_max: float) -> None:
+        """Let the filter play the reference up to ``rate_max`` times faster than planned
+        where the controllable set allows (a new time law along the same path)."""
+        if not (math.isfinite(rate_max) and rate_max > 0.0):
+            raise ValueError(f"rate_max must be finite and > 0, got {rate_max!r}")
+        self.config = replace(self.config, rate_max=float(rate_max))
+        self._theta_hi = np.array([self.config.rate_max, self.config.bandwidth_max_per_s])
+        self._cap_for = None
+        self._refresh_cap()
 
     def set_limits(self, acceleration_max_rad_s2: np.ndarray | None = None,
                    velocity_max_rad_s: np.ndarray | None = None) -> None:
@@ -416,8 +528,10 @@ class AdaptiveScalingFilter:
 
     @property
     def keeps_reference_limits(self) -> bool:
-        """True while the current limits are at least those the reference was planned for."""
-        return bool(np.all(self._acc >= self._ref_acc) and np.all(self._vel >= self._ref_vel))
+        """True while the current limits are at least those the reference keeps at rate 1."""
+        tol = self.spec.tolerance
+        return bool(np.all(self._acc + tol.acceleration_rad_s2 >= self._ref_acc)
+                    and np.all(self._vel + tol.velocity_rad_s >= self._ref_vel))
 
     def _refresh_cap(self) -> None:
         """Recompute the controllable set when the limits fell below the ones it is for, or
@@ -433,6 +547,7 @@ class AdaptiveScalingFilter:
             if not (tighter or looser):
                 return
         self._cap_for = (self._acc.copy(), self._vel.copy())
+        self._cap_acc = self._acc * (1.0 - self.config.lookahead_margin)
         self._cap_b = self._controllable_b(self._acc, 1.0 - self.config.lookahead_margin)
 
     def _controllable_b(self, acceleration: np.ndarray, utilisation: float) -> np.ndarray:
@@ -443,9 +558,9 @@ class AdaptiveScalingFilter:
         start = max(int(np.searchsorted(self._grid, self.sigma, side="right")) - 2, 0)
         spec = self.spec if np.array_equal(self._vel, self.spec.velocity_max_rad_s) \
             else replace(self.spec, velocity_max_rad_s=self._vel)
-        rows = constraint_rows(self._grid[start:], self._grid_q[start:],
-                               self._grid_v[start:], self._grid_a[start:], spec, None,
-                               utilisation, acceleration)
+        rows = _with_next_rows(constraint_rows(self._grid[start:], self._grid_q[start:],
+                                               self._grid_v[start:], self._grid_a[start:],
+                                               spec, None, utilisation, acceleration))
         lines = bound_lines(rows)
         mvc = np.minimum(maximum_velocity_curve(rows, lines), BIG_B)
         mvc[-1] = min(mvc[-1], self._tail_b(acceleration * utilisation))
@@ -466,9 +581,8 @@ class AdaptiveScalingFilter:
         """
         t = np.linspace(self._grid[-2], self._grid[-1], samples)
         _, v, a = self._eval.many(t)
-        aa = np.maximum(np.abs(a), 1e-300)
         kv = self._derating[None, :] * np.linalg.norm(v, axis=1)[:, None]
-        x = (-kv + np.sqrt(kv * kv + 4.0 * aa * acceleration[None, :])) / (2.0 * aa)
+        x = _still_rate_bound(np.abs(a), kv, acceleration[None, :])
         return float(min(np.min(x * x), BIG_B))
 
     def capacity_b(self, sigma: float) -> float:
@@ -491,23 +605,28 @@ class AdaptiveScalingFilter:
                    factor: float = 1.0) -> PointRows:
         """Every acceleration (and torque) row and the velocity bound at one point, with the
         accelerations and torques allowed ``factor`` times their limits."""
+        n = self._n
         acc = self._acc * factor if factor != 1.0 else self._acc
-        speed = math.sqrt(float(v @ v))
-        kappa = self._derating * speed if self._has_derating else np.zeros(self._n)
+        kappa = self._derating * math.sqrt(float(v @ v)) if self._has_derating \
+            else self._zeros
         av = np.abs(v)
-        with np.errstate(divide="ignore"):
-            b_max = float(np.min(np.where(av > ALPHA_EPS, ((self._vel + self._vel_tol) / av)
-                                          ** 2, np.inf)))
+        b_max = math.inf
+        if float(av.max()) > ALPHA_EPS:
+            with np.errstate(divide="ignore"):
+                b_max = float(np.min((self._vel + self._vel_tol) / av)) ** 2
         if self.model is None:
             return PointRows(v, a, -acc, acc, kappa, self._acc, b_max)
         m, c, g = self.model.path_torque_coefficients_batch(q[None], v[None], a[None])
         tau = self.spec.torque_max_Nm
         tau_f = tau * factor if factor != 1.0 else tau
-        return PointRows(np.concatenate([v, m[0]]), np.concatenate([a, c[0]]),
-                         np.concatenate([-acc, -tau_f - g[0]]),
-                         np.concatenate([acc, tau_f - g[0]]),
-                         np.concatenate([kappa, np.zeros(self._n)]),
-                         np.concatenate([self._acc, tau]), b_max)
+        alpha, beta = np.empty(2 * n), np.empty(2 * n)
+        lo, hi, kap = np.empty(2 * n), np.empty(2 * n), np.zeros(2 * n)
+        alpha[:n], alpha[n:] = v, m[0]
+        beta[:n], beta[n:] = a, c[0]
+        lo[:n], lo[n:] = -acc, -tau_f - g[0]
+        hi[:n], hi[n:] = acc, tau_f - g[0]
+        kap[:n] = kappa
+        return PointRows(alpha, beta, lo, hi, kap, self._row_scale, b_max)
 
     # -- the adaptation (Eq. 15) -------------------------------------------------------------
     def horizon(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -519,7 +638,12 @@ class AdaptiveScalingFilter:
     def objective(self, theta: np.ndarray,
                   horizon: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
                   ) -> ObjectiveValue:
-        """J(theta) and its analytic gradient (dJ/dr, dJ/dw) at the current state, limits."""
+        """J(theta) and its analytic gradient (dJ/dr, dJ/dw) at the current state, limits.
+
+        theta moves J only through the predicted rates sigma_dot_j and path accelerations
+        sigma_ddot_j, so the gradient is dJ/dsigma_dot . dsigma_dot/dtheta +
+        dJ/dsigma_ddot . dsigma_ddot/dtheta.
+        """
         cfg = self.config
         v, a, cap = self.horizon() if horizon is None else horizon
         r, w = float(theta[0]), float(theta[1])
@@ -529,37 +653,44 @@ class AdaptiveScalingFilter:
         sd = r + (sd0 - r) * rk
         gain = (1.0 - rho) / dt
         sdd = (r - sd0) * gain * rk
-        # d/dr and d/dw of sd and sdd, stacked (2, H)
-        dsd = np.stack([1.0 - rk, -(sd0 - r) * dt * k * rk])
-        dsdd = np.stack([gain * rk, -(r - sd0) * rk * (k * (1.0 - rho) - rho)])
         x = np.maximum(sd, 0.0)
         inv_a = 1.0 / self._acc
-        value = (a * (x * x)[:, None] + v * sdd[:, None]) * inv_a          # qdd / A
-        dvalue = (a[None] * (2.0 * x * dsd)[:, :, None]
-                  + v[None] * dsdd[:, :, None]) * inv_a                    # (2, H, n)
-        speed_term = np.abs(v) * (1.0 / self._vel)
-        g = [value - 1.0, -value - 1.0, speed_term * x[:, None] - 1.0]
-        dg = [dvalue, -dvalue, speed_term[None] * dsd[:, :, None]]
+        aA, vA = a * inv_a, v * inv_a
+        sv = np.abs(v) * (1.0 / self._vel)
+        value = aA * (x * x)[:, None] + vA * sdd[:, None]       # qdd / a_0, (H, n)
+        xc = x[:, None]
         if self._has_derating:
             kap = (self._derating * inv_a)[None, :] * np.linalg.norm(v, axis=1)[:, None]
-            g[0] = g[0] + kap * x[:, None]
-            g[1] = g[1] + kap * x[:, None]
-            dkap = kap[None] * dsd[:, :, None]
-            dg[0] = dg[0] + dkap
-            dg[1] = dg[1] + dkap
-        G = np.concatenate(g, axis=1)                           # (H, 3n)
-        dG = np.concatenate(dg, axis=2)                         # (2, H, 3n)
-        active = np.maximum(G, 0.0)
+            kx = kap * xc
+        else:
+            kap, kx = None, 0.0
+        up = np.maximum(value + kx - 1.0, 0.0)
+        dn = np.maximum(kx - value - 1.0, 0.0)
+        sp = np.maximum(sv * xc - 1.0, 0.0)
         over_cap = np.maximum(sd - np.sqrt(np.maximum(cap, 0.0)), 0.0)
+        # means over the horizon (and joints), so the step alpha does not depend on its size
+        wv = cfg.weight_violation / up.size
+        wc = cfg.weight_capacity / over_cap.size
+        cost = wv * float(np.vdot(up, up) + np.vdot(dn, dn) + np.vdot(sp, sp)) \
+            + wc * float(over_cap @ over_cap)
+        d_value = 2.0 * wv * (up - dn)                          # dJ/d(value)
+        d_sdd = np.einsum("hn,hn->h", d_value, vA)
+        d_x = 2.0 * x * np.einsum("hn,hn->h", d_value, aA) \
+            + 2.0 * wv * np.einsum("hn,hn->h", sp, sv)
+        if kap is not None:
+            d_x = d_x + 2.0 * wv * np.einsum("hn,hn->h", up + dn, kap)
+        d_sd = np.where(sd > 0.0, d_x, 0.0) + 2.0 * wc * over_cap
+        dsd_dr, dsd_dw = 1.0 - rk, -(sd0 - r) * dt * k * rk
+        dsdd_dr, dsdd_dw = gain * rk, -(r - sd0) * rk * (k * (1.0 - rho) - rho)
         w0 = cfg.bandwidth_per_s
-        cost = (cfg.weight_violation * float(np.vdot(active, active))
-                + cfg.weight_capacity * float(over_cap @ over_cap)
-                + cfg.weight_progress * (cfg.rate_max - r) ** 2
-                + cfg.weight_bandwidth * ((w - w0) / w0) ** 2)
-        grad = (2.0 * cfg.weight_violation * np.einsum("hr,jhr->j", active, dG)
-                + 2.0 * cfg.weight_capacity * (dsd @ over_cap))
-        grad[0] -= 2.0 * cfg.weight_progress * (cfg.rate_max - r)
-        grad[1] += 2.0 * cfg.weight_bandwidth * (w - w0) / (w0 * w0)
+        cost += cfg.weight_progress * (cfg.rate_max - r) ** 2 \
+            + cfg.weight_bandwidth * ((w - w0) / w0) ** 2
+        grad = np.array([
+            float(d_sd @ dsd_dr + d_sdd @ dsdd_dr) - 2.0 * cfg.weight_progress
+            * (cfg.rate_max - r),
+            float(d_sd @ dsd_dw + d_sdd @ dsdd_dw) + 2.0 * cfg.weight_bandwidth
+            * (w - w0) / (w0 * w0),
+        ])
         return ObjectiveValue(cost, grad)
 
     def _adapt(self, horizon: tuple[np.ndarray, np.ndarray, np.ndarray]) -> float:
@@ -601,50 +732,158 @@ class AdaptiveScalingFilter:
         nominal = self.nominal_rate_dot()
         b = self.rate * self.rate
         floor = -self.rate / self._dt                    # the rate never goes negative
+        if self.excess_factor > 1.0:
+            self._leave_excess_if_viable(q, v, a, b, floor, points[1], V[1], A[1])
         factor = self.excess_factor
         rows = self.point_rows(q, v, a, factor)
         r_lb, r_ub, still_excess = rate_interval(rows, b, self._slack)
-        cap_hi = self._rate_cap(points[1], V[1])
+        if r_lb <= r_ub:
+            r_lb, r_ub = self._with_far_end(r_lb, r_ub, V[1], A[1], factor)
+        cap_hi = self._rate_cap(points[1], V[1], A[1])
         if r_lb > r_ub or still_excess > 0.0 or b > rows.b_max:
             sdd = least_excess_rate(rows, b) if r_lb > r_ub \
                 else min(max(nominal, r_lb), min(r_ub, cap_hi))
             sdd, status = max(sdd, floor), FilterStatus.UNFOLLOWABLE
+        elif factor > 1.0:
+            # past the limits: slow down at the best rate the inflated limits allow, until
+            # the state is controllable under the real limits again
+            sdd, status = min(max(r_lb, floor), r_ub), FilterStatus.BRAKING_AT_LIMIT
         else:
             low, high = max(r_lb, floor), min(r_ub, cap_hi)
             if low <= high:
                 sdd = min(max(nominal, low), high)
                 status = FilterStatus.NOMINAL if sdd == nominal else FilterStatus.CLIPPED
-                if factor > 1.0:
-                    status = FilterStatus.UNFOLLOWABLE
             elif r_ub < floor:
                 # the limits ask the rate to fall below zero within one cycle
                 sdd, status = floor, FilterStatus.UNFOLLOWABLE
-            elif factor > 1.0:
-                # already following the smallest excess that reaches the end: brake at it
-                sdd, status = low, FilterStatus.UNFOLLOWABLE
             else:
                 sdd, status, rows, r_lb, r_ub = self._outside_cap(
-                    q, v, a, b, nominal, floor, low, points[1], V[1])
-        excess = row_excess(self.point_rows(q, v, a) if self.excess_factor != 1.0 else rows,
-                            b, sdd) if status is FilterStatus.UNFOLLOWABLE else 0.0
+                    q, v, a, b, nominal, floor, low, points[1], V[1], A[1])
+        if status is not FilterStatus.UNFOLLOWABLE:
+            capped = self._keep_next_velocity(sdd)
+            if capped < sdd:
+                sdd = max(capped, r_lb)  # never past this setpoint's acceleration rows
+        if self.excess_factor != 1.0:
+            # following an inflated limit: say so whenever the setpoint is past the real one
+            excess = row_excess(self.point_rows(q, v, a), b, sdd)
+            if excess > 0.0:
+                status = FilterStatus.UNFOLLOWABLE
+        else:
+            excess = row_excess(rows, b, sdd) if status is FilterStatus.UNFOLLOWABLE else 0.0
         out = FilterOutput(q, v * self.rate, a * b + v * sdd, self.sigma, self.rate, sdd,
                            r_lb, r_ub, (float(self.theta[0]), float(self.theta[1])), cost,
                            status, excess)
         self._advance(sdd)
         return out
 
-    def _rate_cap(self, sigma_next: float, v_next: np.ndarray) -> float:
+    def _keep_next_velocity(self, sdd: float) -> float:
+        """Lower ``sdd`` if the next setpoint, where sigma really lands (sigma_dot dt +
+        sigma_ddot dt^2 / 2 on), would pass a velocity limit."""
+        dt = self._dt
+        sigma = min(self.sigma + self.rate * dt + 0.5 * sdd * dt * dt, self._eval.end_s)
+        _, v, _ = self._eval.at(sigma)
+        av = np.abs(v)
+        top = float(av.max())
+        if top <= ALPHA_EPS:
+            return sdd
+        rate_max = float(np.min(np.where(av > ALPHA_EPS, self._vel / np.maximum(av, 1e-300),
+                                         np.inf)))
+        if self.rate + sdd * dt <= rate_max:
+            return sdd
+        return (rate_max - self.rate) / dt
+
+    def _with_far_end(self, r_lb: float, r_ub: float, v_next: np.ndarray, a_next: np.ndarray,
+                      factor: float) -> tuple[float, float]:
+        """The Eq. 14 interval narrowed so that the acceleration rows also hold at the end of
+        the cycle, where sigma_ddot is still the same (b there linearised, b + 2 sigma_dot
+        sigma_ddot dt): a fast switch of the reference's acceleration inside one cycle must
+        not carry the motion past the limit between two setpoints. Left as it is when the
+        two do not meet (the next cycle's own bounds then decide)."""
+        sd, dt = self.rate, self._dt
+        acc = self._acc * factor + 0.5 * self.spec.tolerance.acceleration_rad_s2
+        alpha = v_next + 2.0 * a_next * sd * dt
+        kx = self._derating * math.sqrt(float(v_next @ v_next)) * sd
+        base = a_next * (sd * sd)
+        low, high = -acc + kx - base, acc - kx - base
+        moving = np.abs(alpha) > ALPHA_EPS
+        if not np.any(moving):
+            return r_lb, r_ub
+        al = np.where(moving, alpha, 1.0)
+        pos = al > 0.0
+        f_lb = float(np.max(np.where(moving, np.where(pos, low, high) / al, -np.inf)))
+        f_ub = float(np.min(np.where(moving, np.where(pos, high, low) / al, np.inf)))
+        lo, hi = max(r_lb, f_lb), min(r_ub, f_ub)
+        return (lo, hi) if lo <= hi else (r_lb, r_ub)
+
+    def _rate_cap(self, sigma_next: float, v_next: np.ndarray, a_next: np.ndarray) -> float:
         """Largest sigma_ddot keeping the next rate inside the velocity limits and the
-        controllable set at the next point."""
+        controllable set at the next point (:meth:`capacity_at`)."""
         av = np.abs(v_next)
         with np.errstate(divide="ignore"):
             b_vel = float(np.min(np.where(av > ALPHA_EPS, (self._vel / av) ** 2, np.inf)))
-        cap = min(self.capacity_b(sigma_next), b_vel)
+        cap = min(self.capacity_at(sigma_next, v_next, a_next), b_vel)
         return (math.sqrt(cap) - self.rate) / self._dt
+
+    def capacity_at(self, sigma: float, v: np.ndarray, a: np.ndarray,
+                    which: str = "cap") -> float:
+        """The controllable b at ``sigma`` between grid points, exactly as the backward pass
+        would give it there: the largest b from which the next grid point's bound is reached
+        with the acceleration rows at ``sigma`` (q_ref' = ``v``, q_ref'' = ``a``).
+
+        Linear interpolation of the grid values would be optimistic where the set bends
+        (where braking starts); this is the backward pass's own step. ``which`` is "cap"
+        (the set the filter follows) or "full" (at the full limits).
+        """
+        if which == "cap":
+            if self._cap_b is None:
+                return 1.0
+            K, acc = self._cap_b, self._cap_acc
+        else:
+            K, acc = self._full_b, self._acc
+        i = bisect_right(self._grid_list, sigma)
+        if i >= len(self._grid_list):
+            value = float(K[-1])
+        else:
+            value = self._one_step(float(K[i]), self._grid_list[i] - sigma, acc, v, a)
+        if which == "cap" and self.keeps_reference_limits and self.excess_factor == 1.0:
+            return max(value, 1.0)
+        return value
+
+    def _one_step(self, K_next: float, delta: float, acc: np.ndarray, v: np.ndarray,
+                  a: np.ndarray) -> float:
+        """max b with lower(b) <= (K_next - b) / (2 delta) for every acceleration row, and
+        the rows with q_ref' = 0 kept."""
+        if delta <= 1e-12:
+            return K_next
+        av = np.abs(v)
+        speed = math.sqrt(float(v @ v))
+        kappa = self._derating * speed
+        moving = av > ALPHA_EPS
+        inv = 0.5 / delta
+        safe_v = np.where(moving, v, 1.0)
+        A2 = -a / safe_v + inv                     # lower(b) = -A/|v| - (a/v) b + (k/|v|) x
+        B2 = np.where(moving, kappa / np.where(moving, av, 1.0), 0.0)
+        C2 = -acc / np.where(moving, av, 1.0) - K_next * inv
+        with np.errstate(divide="ignore", invalid="ignore"):
+            disc = B2 * B2 - 4.0 * A2 * C2
+            root = np.sqrt(np.maximum(disc, 0.0))
+            up = (-B2 + root) / (2.0 * A2)          # A2 > 0: the positive root
+            lo_root = np.where(A2 < 0.0, np.where(disc < 0.0, np.inf,
+                                                  (-B2 + root) / (2.0 * A2)), up)
+        x = np.where(A2 > 0.0, up, np.where(A2 < 0.0, np.where(lo_root > 0.0, lo_root,
+                                                                np.inf), np.inf))
+        x = np.where(A2 == 0.0, np.where(B2 > 0.0, -C2 / np.where(B2 > 0.0, B2, 1.0), np.inf),
+                     x)
+        best = float(np.min(np.where(moving, x * x, np.inf)))
+        if not np.all(moving):
+            xs = _still_rate_bound(np.abs(a), kappa, acc)
+            best = min(best, float(np.min(np.where(moving, np.inf, xs * xs))))
+        return min(best, BIG_B)
 
     def _outside_cap(self, q: np.ndarray, v: np.ndarray, a: np.ndarray, b: float,
                      nominal: float, floor: float, low: float, sigma_next: float,
-                     v_next: np.ndarray) -> tuple[float, FilterStatus, PointRows, float, float]:
+                     v_next: np.ndarray, a_next: np.ndarray,
+                     ) -> tuple[float, FilterStatus, PointRows, float, float]:
         """The rate is above the controllable set computed with the margin.
 
         If braking at the limit still reaches the set computed without the margin, do that
@@ -654,26 +893,43 @@ class AdaptiveScalingFilter:
         """
         if self._full_b is None:
             self._full_b = self._controllable_b(self._acc, 1.0)
-        full_next = float(np.interp(sigma_next, self._grid, self._full_b))
+        full_next = self.capacity_at(sigma_next, v_next, a_next, "full")
         if (self.rate + low * self._dt) ** 2 <= full_next:
-            high = (math.sqrt(full_next) - self.rate) / self._dt
+            # back towards the set with the margin as fast as the limits allow
             rows = self.point_rows(q, v, a)
             r_lb, r_ub, _ = rate_interval(rows, b, self._slack)
-            return min(max(nominal, low), high), FilterStatus.BRAKING_AT_LIMIT, rows, r_lb, r_ub
-        factor = self._smallest_excess_factor(q, v, a, b, floor, sigma_next)
+            return low, FilterStatus.BRAKING_AT_LIMIT, rows, r_lb, r_ub
+        factor = self._smallest_excess_factor(q, v, a, b, floor, sigma_next, v_next, a_next)
+        self._normal_cap = (self._cap_b, self._cap_acc)
         self.excess_factor = factor
         self._cap_b = self._controllable_b(self._acc * factor, 1.0)
+        self._cap_acc = self._acc * factor
         self._cap_for = (self._acc.copy(), self._vel.copy())
         rows = self.point_rows(q, v, a, factor)
         r_lb, r_ub, _ = rate_interval(rows, b, self._slack)
-        cap_hi = self._rate_cap(sigma_next, v_next)
-        lo_f = max(r_lb, floor)
-        sdd = min(max(nominal, lo_f), max(min(r_ub, cap_hi), lo_f))
-        return sdd, FilterStatus.UNFOLLOWABLE, rows, r_lb, r_ub
+        return min(max(r_lb, floor), r_ub), FilterStatus.UNFOLLOWABLE, rows, r_lb, r_ub
+
+    def _leave_excess_if_viable(self, q: np.ndarray, v: np.ndarray, a: np.ndarray, b: float,
+                                floor: float, sigma_next: float, v_next: np.ndarray,
+                                a_next: np.ndarray) -> None:
+        """Back to the real limits once braking at them keeps the state controllable."""
+        cap_b, cap_acc = self._normal_cap
+        if cap_b is None:
+            return
+        rows = self.point_rows(q, v, a)
+        r_lb, r_ub, still = rate_interval(rows, b, self._slack)
+        if r_lb > r_ub or still > 0.0 or b > rows.b_max:
+            return
+        i = bisect_right(self._grid_list, sigma_next)
+        reach = float(cap_b[-1]) if i >= len(self._grid_list) else self._one_step(
+            float(cap_b[i]), self._grid_list[i] - sigma_next, cap_acc, v_next, a_next)
+        if (self.rate + max(r_lb, floor) * self._dt) ** 2 <= reach:
+            self.excess_factor = 1.0
+            self._cap_b, self._cap_acc = cap_b, cap_acc
 
     def _smallest_excess_factor(self, q: np.ndarray, v: np.ndarray, a: np.ndarray, b: float,
-                                floor: float, sigma_next: float, iterations: int = 12,
-                                ) -> float:
+                                floor: float, sigma_next: float, v_next: np.ndarray,
+                                a_next: np.ndarray, iterations: int = 12) -> float:
         """Bisection for the smallest lambda whose limits let the state reach the end."""
         def reaches(factor: float) -> bool:
             rows = self.point_rows(q, v, a, factor)
@@ -681,7 +937,10 @@ class AdaptiveScalingFilter:
             if r_lb > r_ub:
                 return False
             K = self._controllable_b(self._acc * factor, 1.0)
-            reach = float(np.interp(sigma_next, self._grid, K))
+            i = bisect_right(self._grid_list, sigma_next)
+            reach = float(K[-1]) if i >= len(self._grid_list) else self._one_step(
+                float(K[i]), self._grid_list[i] - sigma_next, self._acc * factor, v_next,
+                a_next)
             return (self.rate + max(r_lb, floor) * self._dt) ** 2 <= reach
 
         lo, hi = 1.0, 2.0
@@ -726,6 +985,7 @@ __all__ = [
     "PointRows",
     "least_excess_rate",
     "rate_interval",
+    "reference_usage",
     "row_excess",
 ]
 

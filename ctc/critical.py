@@ -45,6 +45,8 @@ def torque_scale(tau_Nm: np.ndarray, gravity_Nm: np.ndarray, tau_max_Nm: np.ndar
         lam_sq = np.where(headroom > 0.0, np.abs(dynamic) / headroom, np.inf)
     lam_sq = np.where((headroom <= 0.0) & (np.abs(dynamic) == 0.0)
                       & (np.abs(gravity_Nm) <= tau_max_Nm), 0.0, lam_sq)
+    # slowing down only brings the torque towards g, which must itself be inside the limit
+    lam_sq = np.where(np.abs(gravity_Nm) > tau_max_Nm, np.inf, lam_sq)
     return np.sqrt(lam_sq)
 
 
@@ -74,13 +76,49 @@ def critical_time_scales(trajectory: JointTrajectory, spec: ConstraintSpec,
         scales["jerk"] = float(np.cbrt(np.max(jmax / (utilisation * spec.jerk_max_rad_s3))))
     if spec.torque_max_Nm is not None and model is not None:
         t = np.union1d(trajectory.sample_times(torque_rate_hz), trajectory.breaks_s)
-        q = trajectory.position(t)
-        tau = model.inverse_dynamics_batch(q, trajectory.velocity(t), trajectory.acceleration(t))
-        zeros = np.zeros_like(q)
-        gravity = model.inverse_dynamics_batch(q, zeros, zeros)
-        scales["torque"] = float(np.max(torque_scale(tau, gravity,
-                                                      utilisation * spec.torque_max_Nm)))
+        scales["torque"] = sampled_torque_scale(trajectory, model,
+                                                utilisation * spec.torque_max_Nm, t)
     return scales
+
+
+def _torque_scales_at(trajectory: JointTrajectory, model: UR5eModel, tau_max_Nm: np.ndarray,
+                      t: np.ndarray) -> np.ndarray:
+    """Per-sample torque critical scale (K,) at times t (max over joints)."""
+    q = trajectory.position(t)
+    tau = model.inverse_dynamics_batch(q, trajectory.velocity(t), trajectory.acceleration(t))
+    zeros = np.zeros_like(q)
+    gravity = model.inverse_dynamics_batch(q, zeros, zeros)
+    return np.max(torque_scale(tau, gravity, tau_max_Nm), axis=1)
+
+
+def sampled_torque_scale(trajectory: JointTrajectory, model: UR5eModel,
+                         tau_max_Nm: np.ndarray, t: np.ndarray, refine: int = 4,
+                         steps: int = 16) -> float:
+    """Torque critical scale from samples at t, refined around the ``refine`` worst.
+
+    Torque is not polynomial, so it is sampled; around each of the worst samples a golden
+    section search over the neighbouring sample intervals looks for a higher value between
+    samples (the verification suite does the same at a finer rate).
+    """
+    t = np.asarray(t, dtype=float)
+    values = _torque_scales_at(trajectory, model, tau_max_Nm, t)
+    best = float(np.max(values))
+    golden = (np.sqrt(5.0) - 1.0) / 2.0
+    for i in np.argsort(values)[::-1][:refine]:
+        lo, hi = t[max(i - 1, 0)], t[min(i + 1, t.size - 1)]
+        a, b = lo + (1 - golden) * (hi - lo), lo + golden * (hi - lo)
+        fa, fb = _torque_scales_at(trajectory, model, tau_max_Nm, np.array([a, b]))
+        for _ in range(steps):
+            if fa >= fb:
+                hi, b, fb = b, a, fa
+                a = lo + (1 - golden) * (hi - lo)
+                fa = float(_torque_scales_at(trajectory, model, tau_max_Nm, np.array([a]))[0])
+            else:
+                lo, a, fa = a, b, fb
+                b = lo + golden * (hi - lo)
+                fb = float(_torque_scales_at(trajectory, model, tau_max_Nm, np.array([b]))[0])
+        best = max(best, fa, fb)
+    return best
 
 
 def critical_time_scale(trajectory: JointTrajectory, spec: ConstraintSpec,

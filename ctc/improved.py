@@ -32,7 +32,7 @@ from enum import Enum
 import numpy as np
 
 from ctc import qpso
-from ctc.critical import derated_acceleration_scale, torque_scale
+from ctc.critical import derated_acceleration_scale, sampled_torque_scale, torque_scale
 from ctc.feasibility import polynomial_range, segment_abs_max
 from ctc.path import ArcLength, JointPath, arc_third_derivative, spline_path
 from ctc.planner import Planner, PlannerKind, PlanningError, PlanOutput, PlanStatus
@@ -100,6 +100,7 @@ class ImprovedCtcConfig:
     knot_spacing_s: float = 0.004
     torque_utilisation: float = 0.995
     repair_rounds: int = 3
+    torque_dense_from: float = 0.8
     velocity_bound_search_rel: float = 4.0
 
     def __post_init__(self) -> None:
@@ -469,7 +470,11 @@ class ImprovedCtcPlanner(Planner):
                 break
             planning = _tightened(planning, scales)
             rounds += 1
-        final = self._critical_scales(trajectory, retimed, spec)
+        # A uniform time scale f divides every critical scale by f exactly (velocity,
+        # derated acceleration, jerk and torque alike), so between rests the check needs no
+        # recomputation; a retimed moving piece is checked again in full.
+        final = {k: v / factor for k, v in scales.items()} if at_rest \
+            else self._critical_scales(trajectory, retimed, spec)
         if max(final.values()) > 1.0 + 1e-9:
             raise PlanningError(
                 f"the trajectory still breaks a limit after {rounds} repair rounds ({final})",
@@ -483,9 +488,20 @@ class ImprovedCtcPlanner(Planner):
         """Critical scale of every limit of ``spec`` for this trajectory (1 = touching)."""
         scales = kinematic_scales(trajectory, spec)
         if spec.torque_max_Nm is not None and retimed.rows.torque_gravity is not None:
-            scales["torque"] = grid_torque_scale(retimed.law, retimed.rows, spec,
-                                                 self.config.torque_utilisation,
-                                                 retimed.time_scale)
+            # exact at the grid points (no new dynamics), and sampled through Drake at every
+            # knot and knot midpoint of the final trajectory with refinement in between
+            at_grid, grid_times = grid_torque_scale(retimed.law, retimed.rows, spec,
+                                                    self.config.torque_utilisation,
+                                                    retimed.time_scale)
+            scales["torque"] = at_grid
+            busy = _busy_windows(grid_times, self.config.torque_dense_from)
+            if busy is not None:
+                knots = trajectory.breaks_s
+                samples = np.union1d(knots, 0.5 * (knots[1:] + knots[:-1]))
+                samples = samples[busy(samples)]
+                if samples.size:
+                    scales["torque"] = max(at_grid, sampled_torque_scale(
+                        trajectory, self.model_for(spec), spec.torque_max_Nm, samples))
         return scales
 
     def _heuristic_reference(self, task: ReferenceTask, spec: ConstraintSpec,
@@ -526,10 +542,13 @@ def kinematic_scales(trajectory: JointTrajectory, spec: ConstraintSpec) -> dict[
 
 
 def grid_torque_scale(law: TimeLaw, rows: PathRows, spec: ConstraintSpec,
-                      utilisation: float, time_scale: float = 1.0) -> float:
+                      utilisation: float, time_scale: float = 1.0,
+                      ) -> tuple[float, tuple[np.ndarray, np.ndarray]]:
     """Torque critical scale at every grid point under the final law (no new dynamics).
 
-    ``time_scale`` is a uniform slow-down already applied to the law's trajectory.
+    ``time_scale`` is a uniform slow-down already applied to the law's trajectory. Also
+    returns, per grid point, its time [s] and its torque scale (for deciding where to
+    sample densely).
     """
     n = spec.num_joints
     t = crossing_times(law, rows.s)
@@ -538,7 +557,31 @@ def grid_torque_scale(law: TimeLaw, rows: PathRows, spec: ConstraintSpec,
     m, c = rows.alpha[:, n:2 * n], rows.beta[:, n:2 * n]
     g = rows.torque_gravity
     tau = m * sdd[:, None] + c * (sd**2)[:, None] + g
-    return float(np.max(torque_scale(tau, g, spec.torque_max_Nm * utilisation)))
+    per_point = np.max(torque_scale(tau, g, spec.torque_max_Nm * utilisation), axis=1)
+    return float(np.max(per_point)), (t * time_scale, per_point)
+
+
+def _busy_windows(grid: tuple[np.ndarray, np.ndarray], threshold: float):
+    """A mask function for times within one grid interval of a grid point whose torque
+    scale is >= sqrt(threshold) (torque >= ``threshold`` of its limit); None if no point is.
+
+    Torque is exact at grid points; between them it deviates by the grid's discretisation
+    error (a few percent at most), so only near points close to the limit is it sampled.
+    """
+    t, scale = grid
+    hot = np.flatnonzero(scale >= np.sqrt(threshold))
+    if hot.size == 0:
+        return None
+    lo = t[np.maximum(hot - 1, 0)]
+    hi = t[np.minimum(hot + 1, t.size - 1)]
+
+    def mask(samples: np.ndarray) -> np.ndarray:
+        inside = np.zeros(samples.shape, dtype=bool)
+        for a, b in zip(lo, hi):
+            inside |= (samples >= a) & (samples <= b)
+        return inside
+
+    return mask
 
 
 def _tightened(spec: ConstraintSpec, scales: dict[str, float]) -> ConstraintSpec:
@@ -571,21 +614,32 @@ def _torque_margin(spec: ConstraintSpec, utilisation: float) -> ConstraintSpec:
 
 
 def curvature_adapted_grid(arc: ArcLength, sigma_0: float, sigma_e: float, intervals: int,
-                           turn_rad: float) -> np.ndarray:
+                           turn_rad: float, max_factor: int = 8) -> np.ndarray:
     """Grid on [sigma_0, sigma_e]: ``intervals`` even steps plus one per ``turn_rad`` of turning.
 
-    Constraints are enforced at grid points, so a sharp bend (high curvature |q_sigma_sigma|)
-    must get grid points of its own: the grid equidistributes 1/h0 + |kappa|/turn_rad.
+    Constraints are enforced at grid points, so a sharp bend must get grid points of its
+    own: the grid equidistributes arc length and turning angle (the angle between
+    successive tangents, so a near-cusp counts at most pi). At most ``max_factor`` times
+    ``intervals`` points.
     """
-    probe, kappa = arc.curvature_profile()
-    density = intervals / (sigma_e - sigma_0) + kappa / turn_rad
-    mass = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1])
-                                            * np.diff(probe))])
+    probe, tangent = arc.tangent_profile()
+    turning = np.arccos(np.clip(np.sum(tangent[1:] * tangent[:-1], axis=1), -1.0, 1.0))
+    step = intervals / (sigma_e - sigma_0) * np.diff(probe) + turning / turn_rad
+    mass = np.concatenate([[0.0], np.cumsum(step)])
     lo, hi = np.interp([sigma_0, sigma_e], probe, mass)
-    count = max(int(np.ceil(hi - lo)), 2)
+    count = min(max(int(np.ceil(hi - lo)), 2), max_factor * intervals)
     grid = np.interp(np.linspace(lo, hi, count + 1), mass, probe)
     grid[0], grid[-1] = sigma_0, sigma_e
-    return grid
+    return _strictly_increasing(grid)
+
+
+def _strictly_increasing(grid: np.ndarray) -> np.ndarray:
+    keep = np.concatenate([[True], np.diff(grid) > 1e-12 * max(1.0, abs(grid[-1]))])
+    keep[-1] = True
+    out = grid[keep]
+    if out.size > 2 and out[-1] - out[-2] <= 1e-12 * max(1.0, abs(out[-1])):
+        out = np.delete(out, -2)
+    return out
 
 
 def _curvature_jerk_cap(q_ss: np.ndarray, q_sss: np.ndarray, accel: float,

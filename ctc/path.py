@@ -164,17 +164,15 @@ class ArcLength:
             s = np.clip(s - step, lo, hi)
         return s
 
-    def curvature_profile(self, probes_per_edge: int = 4) -> tuple[np.ndarray, np.ndarray]:
-        """Arc length (K,) and curvature magnitude |d2q/dsigma2| (K,) on a fine s sampling."""
+    def tangent_profile(self, probes_per_edge: int = 4) -> tuple[np.ndarray, np.ndarray]:
+        """Arc length (K,) and unit tangent (K, n) on a fine sampling of the path."""
         fractions = np.arange(probes_per_edge) / probes_per_edge
         widths = np.diff(self._edges)
         s = np.append((self._edges[:-1, None] + widths[:, None] * fractions).reshape(-1),
                       self.path.s_end)
-        d1, d2 = self.path.evaluate(s, 1), self.path.evaluate(s, 2)
-        speed_sq = np.maximum(np.sum(d1 * d1, axis=1, keepdims=True), 1e-300)
-        along = np.sum(d1 * d2, axis=1, keepdims=True) / speed_sq
-        kappa = np.linalg.norm((d2 - d1 * along) / speed_sq, axis=1)
-        return self.sigma(s), kappa
+        d1 = self.path.evaluate(s, 1)
+        norm = np.maximum(np.linalg.norm(d1, axis=1, keepdims=True), 1e-300)
+        return self.sigma(s), d1 / norm
 
     def geometry(self, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """q (K, n), dq/dsigma and d2q/dsigma2 at arc lengths sigma."""

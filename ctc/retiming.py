@@ -293,10 +293,19 @@ def forward_pass(rows: PathRows, lines: tuple[np.ndarray, ...], K: np.ndarray,
             reduced = _respect_far_end(far, k, bk, a, delta[k])
             if reduced < a:
                 a = max(reduced, _lower_bound(lower, k, bk, root))
+        elif a < 0.0:
+            # Braking onto the controllable boundary: the backward pass's root and this step
+            # can differ by rounding, which must not push the braking past its bound.
+            a = max(a, _lower_bound(lower, k, bk, root))
         sdd.append(a)
         nxt = bk + 2.0 * delta[k] * a
         b.append(nxt if nxt > 0.0 else 0.0)
     b_arr, sdd_arr = np.array(b), np.array(sdd)
+    if b_arr[N] > K[N]:
+        # rounding in b + 2 ds a can leave the end a hair above its target (e.g. 2e-16
+        # instead of rest); land exactly, keeping the last interval's acceleration consistent
+        b_arr[N] = K[N]
+        sdd_arr[N - 1] = (b_arr[N] - b_arr[N - 1]) / (2.0 * delta[N - 1])
     _check_lower_bounds(rows, lines, b_arr, sdd_arr)
     return b_arr, sdd_arr
 

@@ -108,7 +108,8 @@ class JointTrajectory:
             raise TrajectoryError(f"derivative order must be >= 0, got {derivative}",
                                   value=derivative)
         times, scalar = self._times(t)
-        values = polynomial.evaluate(self.breaks_s, self.coefficients, times, derivative)
+        values = polynomial.evaluate(self.breaks_s, self.derivative_coefficients(derivative),
+                                     times, 0)
         return values[0] if scalar else values
 
     def position(self, t: object) -> np.ndarray:
@@ -128,8 +129,17 @@ class JointTrajectory:
         return self.evaluate(t, 3)
 
     def derivative_coefficients(self, order: int) -> np.ndarray:
-        """(M, K+1-order, n) coefficients of the ``order``-th derivative, per segment."""
-        return polynomial.derivative_coefficients(self.coefficients, order)
+        """(M, K+1-order, n) coefficients of the ``order``-th derivative, per segment.
+
+        Computed once per order and kept (the trajectory is immutable).
+        """
+        cache = self.__dict__.setdefault("_derivative_cache", {})
+        if order not in cache:
+            c = polynomial.derivative_coefficients(self.coefficients, order) if order \
+                else self.coefficients
+            c.flags.writeable = False
+            cache[order] = c
+        return cache[order]
 
     def segment_values(self, order: int) -> tuple[np.ndarray, np.ndarray]:
         """Left and right end values (M, n) of the ``order``-th derivative of each segment."""

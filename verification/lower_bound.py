@@ -21,9 +21,11 @@ What it is a bound of: every trajectory that starts and ends with zero velocity,
 the waypoints exactly and in order, and keeps |qd_i| <= v_i and |qdd_i| <= a_i,0. It
 ignores the position range, jerk limits, the velocity derating of Eq. 9 (a_i,0 - k_i ||qd||
 <= a_i,0) and torque limits. Each of those only removes trajectories, so the figure stays a
-valid lower bound under every spec, but with derating, torque or jerk limits it is the
-optimum of the kinematic relaxation, not of the problem: a ratio above 1 there does not by
-itself mean a planner left time on the table.
+valid lower bound under every spec. It is the optimum of a relaxation in which each joint
+moves alone: it is reached when the slowest joint's own minimum-time motion can be
+followed by the others while they pass the waypoints together (Table 1 under table2, a
+single move), and with several waypoints, derating, torque or jerk limits it usually is
+not, so a ratio above 1 there does not by itself mean a planner left time on the table.
 """
 
 from __future__ import annotations

@@ -57,5 +57,11 @@ def random_task(seed: int, *, derating: bool | None = None, payload: bool | None
     spec = random_spec(rng, derating=derating, payload=payload, jerk=jerk)
     count = int(rng.integers(2, 9))
     lo, hi = spec.position_min_rad, spec.position_max_rad
-    waypoints = lo + (hi - lo) * rng.uniform(0.1, 0.9, (count, 6))
+    inner_lo, inner_hi = lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo)
+    # a walk: each waypoint up to 0.8 rad per joint from the last, inside 10-90% of the range
+    waypoints = [inner_lo + (inner_hi - inner_lo) * rng.uniform(0.0, 1.0, 6)]
+    for _ in range(count - 1):
+        step = rng.uniform(-0.8, 0.8, 6)
+        waypoints.append(np.clip(waypoints[-1] + step, inner_lo, inner_hi))
+    waypoints = np.array(waypoints)
     return RandomTask(seed, PlanningProblem(Waypoints(waypoints, name=f"random{seed}"), spec))

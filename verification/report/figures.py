@@ -21,7 +21,9 @@ from ctc.spec import ConstraintSpec
 from ctc.trajectory import JointTrajectory
 from verification.compare import ComparisonRow
 from verification.impact import JointImpact
-from verification.report.bounds import RestToRestBound
+from verification.lower_bound import LowerBound
+from verification.report.measures import boundary_acceleration_steps_rad_s2
+from verification.report.tracking import AXES, LimitTrace, SimulationSection, TrackingRun
 
 DPI = 96
 SAMPLES_PER_CURVE = 1500
@@ -31,7 +33,7 @@ PLANNER_COLORS = {"traditional": "#ff7f0e", "improved": "#1f77b4", "drake": "#2c
 PLANNER_TITLES = {"traditional": "traditional CTC", "improved": "improved CTC",
                   "drake": "Drake SOCP", "toppra": "toppra"}
 JOINT_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
-GRID_COLUMNS = 6  # panels of a row span 6 / count grid columns (2 and 3 panels share a grid)
+GRID_COLUMNS = 12  # a row of k panels spans 12 / k grid columns each (k = 1, 2, 3, 4, 6)
 AXIS_COLORS = {"x": "#d62728", "y": "#2ca02c", "z": "#1f77b4"}
 
 
@@ -54,19 +56,31 @@ class FigureImage:
 
 @dataclass(frozen=True, eq=False)
 class PlannedMotion:
-    """A trajectory to draw, with the planner name that made it (for colour and legend)."""
+    """A trajectory to draw, with the planner that made it (colour) and an optional
+    ``variant`` (e.g. "jerk ≤ 28.7 rad/s³"), drawn hatched and named in the legend, and
+    the jerk limit [rad/s^3] it was planned under, if any (drawn in the impact figure)."""
 
     planner: str
     trajectory: JointTrajectory
+    variant: str = ""
+    jerk_limit_rad_s3: float | None = None
+
+    @property
+    def display_name(self) -> str:
+        name = PLANNER_TITLES.get(self.planner, self.planner)
+        return f"{name}, {self.variant}" if self.variant else name
 
     @property
     def label(self) -> str:
-        return f"{PLANNER_TITLES.get(self.planner, self.planner)} " \
-               f"({self.trajectory.duration_s:.3f} s)"
+        return f"{self.display_name} ({self.trajectory.duration_s:.3f} s)"
 
     @property
     def color(self) -> str:
         return PLANNER_COLORS.get(self.planner, "#333333")
+
+    @property
+    def hatch(self) -> str | None:
+        return "//" if self.variant else None
 
 
 def _render(fig: Figure) -> bytes:
@@ -127,7 +141,7 @@ def kinematics_figure(scenario: str, spec: ConstraintSpec,
                 ax.set_ylabel(rows[r][0], fontsize=9)
         axes[2, j].set_xlabel("time from start [s]", fontsize=9)
     handles, labels = _unique_legend(axes)
-    fig.legend(handles, labels, loc="outside upper center", ncol=min(len(labels), 4),
+    fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 4),
                fontsize=9, frameon=False)
     fig.suptitle(f"{scenario}: joint angles, velocities and accelerations (paper Figs. 6-8)",
                  fontsize=11)
@@ -159,57 +173,66 @@ def _unique_legend(axes: np.ndarray) -> tuple[list, list[str]]:
 def impact_figure(scenario: str, spec: ConstraintSpec,
                   entries: Sequence[tuple[PlannedMotion, JointImpact]]) -> FigureImage:
     """Joint impact (the seed's Fig. 4): |jerk| against time per joint for each motion,
-    the acceleration jumps at its breaks marked, and per-joint bars of peak jerk, RMS jerk
-    and the largest acceleration jump."""
+    the acceleration jumps at its breaks marked, and per-joint bars of peak jerk, RMS jerk,
+    the largest acceleration jump at a break and the acceleration step at start and stop."""
     n = spec.num_joints
-    fig = _new_figure(15.0, 8.4)
+    fig = _new_figure(15.5, 8.6)
     grid = fig.add_gridspec(2, GRID_COLUMNS)
     for k, (motion, impact) in enumerate(entries):
         ax = fig.add_subplot(grid[0, _span(k, len(entries), GRID_COLUMNS)])
-        t, tau = _sample(motion.trajectory, 3000)
+        t, tau = _sample(motion.trajectory, 4000)
         jerk = np.abs(motion.trajectory.jerk(t))
         for j in range(n):
             ax.plot(tau, jerk[:, j], color=JOINT_COLORS[j % len(JOINT_COLORS)], linewidth=1.1,
                     label=f"joint {j + 1}")
         _mark_jumps(ax, motion.trajectory, impact)
-        if spec.jerk_max_rad_s3 is not None:
-            ax.axhline(float(np.max(spec.jerk_max_rad_s3)), label="jerk limit", **LIMIT_STYLE)
-        ax.set_title(f"{motion.label}: peak |jerk| {impact.peak_jerk_rad_s3.max():.4g} "
-                     f"rad/s³, largest acceleration jump "
-                     f"{impact.max_acceleration_jump_rad_s2.max():.3g} rad/s²", fontsize=9)
+        if motion.jerk_limit_rad_s3 is not None:
+            ax.axhline(motion.jerk_limit_rad_s3,
+                       label=f"jerk limit {motion.jerk_limit_rad_s3:.4g}", **LIMIT_STYLE)
+        ax.set_title(f"{motion.display_name} ({motion.trajectory.duration_s:.3f} s)\n"
+                     f"peak |jerk| {impact.peak_jerk_rad_s3.max():.4g} rad/s³, largest "
+                     f"acceleration jump {impact.max_acceleration_jump_rad_s2.max():.3g} "
+                     "rad/s²", fontsize=9)
         ax.set_xlabel("time from start [s]", fontsize=9)
         ax.set_ylabel("|jerk| [rad/s³]", fontsize=9)
+        ax.set_ylim(bottom=0.0)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7, ncol=2, loc="upper right")
-    bar_specs = (("peak |jerk| within segments [rad/s³]", "peak_jerk_rad_s3", True),
-                 ("RMS jerk over the motion [rad/s³]", "rms_jerk_rad_s3", True),
-                 ("largest acceleration jump at a break [rad/s²]",
-                  "max_acceleration_jump_rad_s2", False))
-    for col, (label, attribute, log) in enumerate(bar_specs):
-        ax = fig.add_subplot(grid[1, _span(col, len(bar_specs), GRID_COLUMNS)])
+    bars = (("peak |jerk| in segments [rad/s³]", lambda m, i: i.peak_jerk_rad_s3, True),
+            ("RMS jerk over the motion [rad/s³]", lambda m, i: i.rms_jerk_rad_s3, True),
+            ("largest |Δq̈| at a break [rad/s²]",
+             lambda m, i: i.max_acceleration_jump_rad_s2, False),
+            ("|q̈| step at start/stop [rad/s²]",
+             lambda m, i: boundary_acceleration_steps_rad_s2(m.trajectory), False))
+    for col, (label, values_of, log) in enumerate(bars):
+        ax = fig.add_subplot(grid[1, _span(col, len(bars), GRID_COLUMNS)])
         width = 0.8 / max(len(entries), 1)
         x = np.arange(n)
         for k, (motion, impact) in enumerate(entries):
-            values = np.asarray(getattr(impact, attribute), dtype=float)
-            bars = ax.bar(x + (k - (len(entries) - 1) / 2) * width, values, width,
-                          color=motion.color, label=PLANNER_TITLES.get(motion.planner,
-                                                                       motion.planner))
-            ax.bar_label(bars, labels=[f"{v:.3g}" for v in values], fontsize=6, rotation=90,
-                         padding=2)
+            values = np.asarray(values_of(motion, impact), dtype=float)
+            shown = np.maximum(values, 1e-3) if log else values
+            drawn = ax.bar(x + (k - (len(entries) - 1) / 2) * width, shown, width,
+                           color=motion.color, hatch=motion.hatch, edgecolor="white",
+                           label=motion.display_name)
+            ax.bar_label(drawn, labels=[f"{v:.3g}" for v in values], fontsize=6,
+                         rotation=90, padding=2)
         if log:
             ax.set_yscale("log")
-        ax.margins(y=0.25)
+        ax.margins(y=0.3)
         ax.set_xticks(x, [f"J{j + 1}" for j in range(n)], fontsize=8)
-        ax.set_ylabel(label, fontsize=9)
+        ax.set_title(label, fontsize=9)
         ax.set_xlabel("joint", fontsize=9)
         ax.grid(True, axis="y", alpha=0.3)
-        ax.legend(fontsize=8)
+    handles, labels = _unique_legend(np.array(fig.axes[len(entries):]))
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=9,
+               frameon=False)
     fig.suptitle(f"{scenario}: joint impact (paper Fig. 4)", fontsize=11)
     caption = ("Top: |jerk| of every joint against time; grey dotted lines mark breaks where "
-               "the acceleration jumps (an acceleration jump is an impulse of jerk, drawn "
-               "as its size in the title, not as a curve). Bottom: per joint, exact figures "
-               "from the piecewise polynomials (jerk extrema from polynomial roots, RMS from "
-               "the integral of jerk², jumps as right minus left limit at each break).")
+               "the acceleration jumps (a jump is an impulse of jerk, so it is given by its "
+               "size, not drawn as a curve). Bottom, per joint, exact figures from the "
+               "piecewise polynomials: peak and RMS jerk, the largest acceleration jump at an "
+               "interior break (right minus left limit), and |q̈| at the first and last "
+               "instant, which is the step from and to standstill.")
     return FigureImage(f"impact_{scenario}", f"{scenario}: joint impact", caption,
                        _render(fig))
 
@@ -229,14 +252,15 @@ def _mark_jumps(ax, trajectory: JointTrajectory, impact: JointImpact) -> None:
     for time_s, size in zip(impact.jump_times_s[visible], sizes[visible]):
         ax.axvline(time_s - trajectory.start_time_s, color="#7f7f7f", linestyle=":",
                    linewidth=1.0)
-        ax.annotate(f"Δq̈ {size:.3g}", (time_s - trajectory.start_time_s, 1.0),
-                    xycoords=("data", "axes fraction"), fontsize=7, color="#555555",
-                    ha="center", va="bottom")
+        ax.annotate(f"Δq̈ {size:.3g} rad/s²", (time_s - trajectory.start_time_s, 0.02),
+                    xycoords=("data", "axes fraction"), fontsize=7, color="#333333",
+                    ha="center", va="bottom", rotation=90,
+                    bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1})
 
 
 # -- durations and solve times across planners ---------------------------------------------
 def planner_bars_figure(scenario: str, rows: Sequence[ComparisonRow],
-                        bound: RestToRestBound | None) -> FigureImage:
+                        bound: LowerBound | None) -> FigureImage:
     """Duration [s] and solve time [ms] of every comparison row, with the rest-to-rest
     lower bound; rows that fail verification are hatched, failed plans are named."""
     fig = _new_figure(13.0, 0.42 * len(rows) + 1.9)
@@ -291,7 +315,7 @@ def qpso_figure(histories: Mapping[str, Mapping[str, object]]) -> FigureImage:
     ``reference_candidates``).
     """
     count = max(len(histories), 1)
-    fig = _new_figure(4.6 * count, 3.9)
+    fig = _new_figure(max(4.6 * count, 8.0), 4.1)
     axes = np.atleast_1d(fig.subplots(1, count, squeeze=False)[0])
     for ax, (scenario, details) in zip(axes, histories.items()):
         history = np.asarray(details.get("qpso_history_s", []), dtype=float)
@@ -305,17 +329,117 @@ def qpso_figure(histories: Mapping[str, Mapping[str, object]]) -> FigureImage:
             ax.axhline(value, color=JOINT_COLORS[(k + 2) % len(JOINT_COLORS)],
                        linestyle="--", linewidth=1.0, label=f"{label}: {value:.6f} s")
         gain = (history[0] - history[-1]) if history.size else 0.0
-        ax.set_title(f"{scenario}: {history.size - 1} iterations, improved by "
-                     f"{1e3 * gain:.3g} ms", fontsize=9)
+        change = (f"{1e3 * gain:.3g} ms better than the best seed" if gain > 0.0
+                  else "no particle beat the best seed")
+        ax.set_title(f"{scenario}: {max(history.size - 1, 0)} iterations, {change}",
+                     fontsize=9)
         ax.set_xlabel("iteration (0 = initial swarm with the seeds)", fontsize=9)
         ax.set_ylabel("critical duration of the reference [s]", fontsize=9)
         ax.ticklabel_format(axis="y", useOffset=False)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle("Improved CTC: QPSO convergence over segment durations and waypoint "
-                 "velocities (Eq. 12-13)", fontsize=11)
+    fig.suptitle("Improved CTC: QPSO convergence (Eq. 12-13)\nover segment durations and "
+                 "waypoint velocities", fontsize=11)
     caption = ("The swarm minimises the critical duration of the C2 quintic reference (the "
                "duration at which the dynamic critical function of Eq. 12 just touches zero). "
                "Dashed: the seeds it starts from. A flat line means no particle beat the best "
                "seed.")
     return FigureImage("qpso", "QPSO convergence", caption, _render(fig))
+
+
+# -- Fig. 5 and the EKF: from the closed-loop simulation ------------------------------------
+PAPER_Z_MIN_MM = {"traditional": -2.5, "improved": -1.32}  # the seed's Fig. 5, quoted
+FIG5_SCENARIO = "table1"  # the seed's Fig. 5 is its Table 1 motion
+_PLANNER_ORDER = ("traditional", "improved", "toppra", "drake")
+
+
+def ee_error_figure(scenario: str, runs: Sequence[TrackingRun],
+                    paper_reference: bool = False) -> FigureImage:
+    """End-effector error X/Y/Z [mm] against time, one panel per planner (the seed's Fig.
+    5: (a) unoptimised = traditional CTC, (b) optimised = improved CTC), same y scale;
+    ``paper_reference`` draws the lowest Z errors the paper reports (for Table 1)."""
+    ordered = sorted(runs, key=lambda r: (_PLANNER_ORDER.index(r.planner)
+                                          if r.planner in _PLANNER_ORDER else 99, r.planner))
+    fig = _new_figure(max(4.3 * len(ordered), 7.5), 4.4)
+    axes = np.atleast_1d(fig.subplots(1, max(len(ordered), 1), sharey=True, squeeze=False)[0])
+    for ax, run in zip(axes, ordered):
+        for i, axis in enumerate(AXES):
+            ax.plot(run.time_s, run.ee_error_mm[:, i], color=AXIS_COLORS[axis],
+                    linewidth=1.1, label=f"{axis.upper()} error")
+        paper = PAPER_Z_MIN_MM.get(run.planner) if paper_reference else None
+        if paper is not None:
+            ax.axhline(paper, color="#555555", linestyle=":", linewidth=1.0,
+                       label=f"paper's lowest Z: {paper:g} mm")
+        ax.set_title(f"{PLANNER_TITLES.get(run.planner, run.planner)} "
+                     f"({run.duration_s:.3f} s motion)\nZ min {run.min_error_mm[2]:.3f} mm, "
+                     f"peak 3D {run.peak_error_norm_mm:.3f} mm", fontsize=9)
+        ax.set_xlabel("time [s]", fontsize=9)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="lower right")
+    axes[0].set_ylabel("end-effector error [mm] (commanded − actual, base frame)",
+                       fontsize=9)
+    fig.suptitle(f"{scenario}: end-effector tracking error in closed loop"
+                 + (" (paper Fig. 5)" if paper_reference else ""), fontsize=11)
+    who = ("Each planner's motion executed by the same simulated controller" if len(ordered) > 1
+           else f"The {PLANNER_TITLES.get(ordered[0].planner, ordered[0].planner)}'s motion "
+                "executed by the simulated controller" if ordered else "")
+    caption = (f"{who} (described above); error = commanded minus actual tool0 position."
+               + (" Dotted: the lowest Z error the paper reports for its unoptimised and "
+                  "optimised arm, for orientation only (its controller is not given)."
+                  if paper_reference else ""))
+    return FigureImage(f"ee_error_{scenario}", f"{scenario}: end-effector error", caption,
+                       _render(fig))
+
+
+def ekf_figure(trace: LimitTrace) -> FigureImage:
+    """The EKF's acceleration-limit estimate against the true limit [rad/s^2] per joint,
+    with its ±3σ band and the limit the planner used."""
+    n = len(trace.joint_names)
+    cols = min(n, 3)
+    rows = int(np.ceil(n / cols))
+    fig = _new_figure(4.6 * cols, 3.1 * rows + 0.6)
+    axes = np.atleast_2d(fig.subplots(rows, cols, sharex=True, squeeze=False))
+    for j in range(rows * cols):
+        ax = axes[j // cols, j % cols]
+        if j >= n:
+            ax.set_visible(False)
+            continue
+        ax.plot(trace.time_s, trace.true_limit_rad_s2[:, j], color="black", linestyle="--",
+                linewidth=1.3, label="true limit")
+        ax.plot(trace.time_s, trace.estimate_rad_s2[:, j], color=PLANNER_COLORS["improved"],
+                linewidth=1.2, label="EKF estimate")
+        if trace.std_rad_s2 is not None:
+            ax.fill_between(trace.time_s, trace.estimate_rad_s2[:, j] - 3 * trace.std_rad_s2[:, j],
+                            trace.estimate_rad_s2[:, j] + 3 * trace.std_rad_s2[:, j],
+                            color=PLANNER_COLORS["improved"], alpha=0.2, label="±3σ")
+        if trace.planning_limit_rad_s2 is not None:
+            ax.plot(trace.time_s, trace.planning_limit_rad_s2[:, j], color="#ff7f0e",
+                    linestyle=":", linewidth=1.2, label="limit planned against")
+        ax.set_title(f"joint {j + 1} ({trace.joint_names[j]})", fontsize=9)
+        ax.set_ylabel("acceleration limit [rad/s²]", fontsize=9)
+        ax.grid(True, alpha=0.3)
+        if j // cols == rows - 1:
+            ax.set_xlabel("time [s]", fontsize=9)
+    handles, labels = _unique_legend(axes)
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=9,
+               frameon=False)
+    fig.suptitle(f"{trace.scenario}: EKF estimate of the acceleration limits (Eq. 10-11) "
+                 f"against the true limits, {PLANNER_TITLES.get(trace.planner, trace.planner)}",
+                 fontsize=11)
+    caption = ("The true limit drops mid-motion (a payload picked up); the filter sees only "
+               "noisy observations of the acceleration the arm can deliver.")
+    return FigureImage(f"ekf_{trace.scenario}_{trace.planner}", f"{trace.scenario}: EKF "
+                       "estimate against the true limit", caption, _render(fig))
+
+
+def simulation_figures(section: SimulationSection) -> list[FigureImage]:
+    """Fig. 5 per simulated scenario and the EKF figure per limit trace (none when the
+    simulation is not available)."""
+    if not section.available:
+        return []
+    out = []
+    for scenario in dict.fromkeys(r.scenario for r in section.runs):
+        out.append(ee_error_figure(scenario, section.runs_for(scenario),
+                                   paper_reference=scenario == FIG5_SCENARIO))
+    out.extend(ekf_figure(trace) for trace in section.limit_traces)
+    return out

@@ -20,7 +20,7 @@ from ctc.spec import BuiltinSpec, load_spec
 from ctc.waypoints import TABLE1, Waypoints
 from ur5e.errors import ToolkitError
 from verification.compare import ALL_PLANNERS, Comparison, ComparisonRow, compare
-from verification.report.bounds import RestToRestBound, rest_to_rest_lower_bound
+from verification.lower_bound import LowerBound, problem_lower_bound
 from verification.report.progress import Progress
 
 SCENARIOS: tuple[BuiltinSpec, ...] = tuple(BuiltinSpec)
@@ -56,9 +56,9 @@ class GuardedPlanner(Planner):
 
     def __init__(self, inner: Planner, scenario: str, progress: Progress) -> None:
         self.kind = inner.kind
+        self.scenario = scenario
+        self.progress = progress
         self._inner = inner
-        self._scenario = scenario
-        self._progress = progress
         self._seen: set[int] = set()
         self.crashes: list[PlannerCrash] = []
 
@@ -67,16 +67,16 @@ class GuardedPlanner(Planner):
         path = _path_name(self, problem)
         if key not in self._seen:
             self._seen.add(key)
-            self._progress.line(f"{self._scenario}: {self.name} planning on {path}")
+            self.progress.line(f"{self.scenario}: {self.name} planning on {path}")
         try:
             return self._inner.plan(problem)
         except ToolkitError:
             raise
         except Exception as exc:
-            crash = PlannerCrash(self._scenario, self.name, path, type(exc).__name__,
+            crash = PlannerCrash(self.scenario, self.name, path, type(exc).__name__,
                                  str(exc), traceback.format_exc())
             self.crashes.append(crash)
-            self._progress.line(f"{self._scenario}: {self.name} CRASHED on {path}: "
+            self.progress.line(f"{self.scenario}: {self.name} CRASHED on {path}: "
                                 f"{type(exc).__name__}: {exc}")
             raise PlanningError(f"crashed unexpectedly: {type(exc).__name__}: {exc}",
                                 planner=self.name, status=PlanStatus.SOLVER_FAILURE,
@@ -92,7 +92,8 @@ class GuardedPlanner(Planner):
 class ScenarioRun:
     """One scenario's comparison (every row verified), its lower bound and any crashes.
 
-    ``bound`` the planner-independent rest-to-rest lower bound (:mod:`.bounds`);
+    ``bound`` the planner-independent rest-to-rest lower bound
+    (:mod:`verification.lower_bound`; None unless the problem is rest to rest);
     ``jerk_matched`` the improved CTC re-planned with a jerk limit equal to the traditional
     CTC's peak jerk (``jerk_matched_limit_rad_s3``), verified against that limit too: the
     two planners compared at equal peak jerk (None when either planner failed);
@@ -102,7 +103,7 @@ class ScenarioRun:
     scenario: BuiltinSpec
     problem: PlanningProblem
     comparison: Comparison
-    bound: RestToRestBound | None
+    bound: LowerBound | None
     crashes: tuple[PlannerCrash, ...]
     elapsed_s: float
     jerk_matched: ComparisonRow | None = None
@@ -144,18 +145,18 @@ def run_scenario(scenario: BuiltinSpec, progress: Progress, *,
     comparison = compare(problem, tuple(guards), repeat=repeat, planners=guards)
     for row in comparison.rows:
         progress.line(f"{scenario.value}: {_row_line(row)}")
-    matched, limit = _jerk_matched_improved(scenario, problem, comparison, progress, repeat)
-    crashes = tuple(c for g in guards.values() for c in g.crashes)
-    if matched is not None and not matched.succeeded and matched.details.get("crashed"):
-        crashes += (PlannerCrash(scenario.value, matched.planner, "its own path (jerk-limited)",
-                                 str(matched.details.get("exception_type")),
-                                 str(matched.error), ""),)
-    return ScenarioRun(scenario, problem, comparison, rest_to_rest_lower_bound(problem),
+    matched_guard = GuardedPlanner(make_planner(PlannerKind.IMPROVED), scenario.value,
+                                   progress)
+    matched, limit = _jerk_matched_improved(matched_guard, problem, comparison, repeat)
+    crashes = tuple(c for g in (*guards.values(), matched_guard) for c in g.crashes)
+    bound = problem_lower_bound(problem) if problem.starts_at_rest and problem.ends_at_rest \
+        else None
+    return ScenarioRun(scenario, problem, comparison, bound,
                        crashes, progress.elapsed_s - start, matched, limit)
 
 
-def _jerk_matched_improved(scenario: BuiltinSpec, problem: PlanningProblem,
-                           comparison: Comparison, progress: Progress, repeat: int,
+def _jerk_matched_improved(guard: GuardedPlanner, problem: PlanningProblem,
+                           comparison: Comparison, repeat: int,
                            ) -> tuple[ComparisonRow | None, float | None]:
     """The improved CTC with the traditional CTC's peak jerk [rad/s^3] as a jerk limit."""
     traditional = next((r for r in comparison.rows
@@ -167,13 +168,15 @@ def _jerk_matched_improved(scenario: BuiltinSpec, problem: PlanningProblem,
     limit = float(traditional.peak_jerk_rad_s3)
     matched = PlanningProblem(problem.waypoints,
                               problem.spec.with_overrides(jerk_max_rad_s3=limit))
-    guard = GuardedPlanner(make_planner(PlannerKind.IMPROVED), scenario.value, progress)
-    progress.line(f"{scenario.value}: improved again with the traditional CTC's peak jerk "
-                  f"{limit:.4g} rad/s^3 as its jerk limit")
+    guard.progress.line(f"{guard.scenario}: improved again, with the traditional CTC's peak "
+                        f"jerk {limit:.4g} rad/s^3 as its jerk limit")
     row = compare(matched, (PlannerKind.IMPROVED,), repeat=repeat,
                   planners={PlannerKind.IMPROVED: guard}).rows[0]
-    row = replace(row, label=f"improved [own, jerk <= {limit:.4g}]")
-    progress.line(f"{scenario.value}: {_row_line(row)}")
+    best = next((r for r in comparison.rows if r.label == comparison.best_label), None)
+    ratio = row.duration_s / best.duration_s if best is not None and row.duration_s else None
+    # its ratio against the scenario's best row, not against itself
+    row = replace(row, label=f"improved [own, jerk <= {limit:.4g}]", ratio_to_best=ratio)
+    guard.progress.line(f"{guard.scenario}: {_row_line(row)}")
     return row, limit
 
 

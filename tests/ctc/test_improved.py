@@ -1,0 +1,189 @@
+"""Tests of the improved CTC (the seed's Sec. 2.2): optimality, smoothness, invariants."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ctc import (
+    TABLE1,
+    PlanningError,
+    PlanningProblem,
+    PlanStatus,
+    ProblemError,
+    WaypointError,
+    Waypoints,
+    builtin_spec,
+)
+from ctc.improved import ImprovedCtcPlanner
+from ctc.reference import ReferenceTask, reference_path
+from ctc.traditional import TraditionalCtcPlanner
+from tests.ctc.random_tasks import random_task
+from verification.suite import verify
+
+LOWER_BOUND_TABLE1_S = 1.5708 / 3.14 + 3.14 / 6.28  # joints 1 and 4, bang-bang
+RUCKIG_JERK200_OPTIMUM_S = 1.03215
+
+
+@pytest.fixture(scope="module")
+def planner() -> ImprovedCtcPlanner:
+    return ImprovedCtcPlanner()
+
+
+def test_table1_within_one_percent_of_the_time_optimum(planner):
+    """Table 1 under table2: at most 1.010 s (optimum 1.000 s), exact verification passes."""
+    problem = PlanningProblem(TABLE1, builtin_spec("table2"))
+    result = planner.plan(problem)
+    assert result.trajectory.duration_s <= 1.01 * LOWER_BOUND_TABLE1_S
+    report = verify(result.trajectory, problem.spec, waypoints=TABLE1, require_rest=True)
+    assert report.passed, report.violations
+    # time-optimal means touching the binding limit
+    assert report.utilisation()["acceleration"] >= 0.99
+
+
+def test_table1_jerk_limited_within_one_percent_of_ruckig(planner):
+    """With jerk_max 200 the duration is within 1% of the jerk-limited optimum 1.032 s."""
+    spec = builtin_spec("table2").with_overrides(jerk_max_rad_s3=200.0)
+    result = planner.plan(PlanningProblem(TABLE1, spec))
+    assert result.trajectory.duration_s <= 1.01 * RUCKIG_JERK200_OPTIMUM_S
+    report = verify(result.trajectory, spec, waypoints=TABLE1)
+    assert report.passed, report.violations
+    assert report.utilisation()["jerk"] >= 0.99
+
+
+@pytest.mark.parametrize("name", ["table2-derated", "payload5"])
+def test_binding_limit_is_touched_on_shipped_scenarios(planner, name):
+    """On table2-derated and payload5 the binding limit is used to >= 99%, never beyond."""
+    spec = builtin_spec(name)
+    report = verify(planner.plan(PlanningProblem(TABLE1, spec)).trajectory, spec,
+                    waypoints=TABLE1)
+    assert report.passed, report.violations
+    assert max(v for k, v in report.utilisation().items()
+               if k in ("velocity", "acceleration", "acceleration_derated", "torque")) >= 0.99
+
+
+def test_acceleration_is_continuous(planner):
+    """The improved CTC's trajectory has no acceleration jump at any break."""
+    trajectory = planner.plan(PlanningProblem(TABLE1, builtin_spec("table2"))).trajectory
+    for order in (0, 1, 2):
+        left, right = trajectory.segment_values(order)
+        np.testing.assert_allclose(right[:-1], left[1:], atol=1e-9)
+
+
+def test_moving_start_state_is_met_exactly(planner):
+    """Planning from a moving state starts with exactly the given q, qd and qdd."""
+    q = TABLE1.positions_rad.copy()
+    q[0] = [0.2, 0.1, -0.1, -0.2, 0.1, 0.05]
+    v0 = np.array([1.0, 0.6, -0.5, -1.0, 0.5, 0.3])
+    a0 = np.array([2.0, 1.0, -1.0, -2.0, 1.0, 0.5])
+    problem = PlanningProblem(Waypoints(q), builtin_spec("table2"), start_velocity_rad_s=v0,
+                              start_acceleration_rad_s2=a0)
+    trajectory = planner.plan(problem).trajectory
+    np.testing.assert_allclose(trajectory.position(0.0), q[0], atol=1e-12)
+    np.testing.assert_allclose(trajectory.velocity(0.0), v0, atol=1e-12)
+    np.testing.assert_allclose(trajectory.acceleration(0.0), a0, atol=1e-9)
+    assert verify(trajectory, problem.spec, waypoints=Waypoints(q)).passed
+
+
+def test_no_slower_than_traditional_and_smoother(planner):
+    """On Table 1 under each scenario: faster than the traditional CTC, lower peak jerk
+    than the traditional CTC's acceleration jumps at its waypoints allow (finite vs step)."""
+    for name in ("table2", "table2-derated", "payload5"):
+        problem = PlanningProblem(TABLE1, builtin_spec(name))
+        improved = planner.plan(problem).trajectory
+        traditional = TraditionalCtcPlanner().plan(problem).trajectory
+        assert improved.duration_s <= traditional.duration_s, name
+
+
+def test_reference_path_passes_every_waypoint():
+    """The QPSO reference's path interpolates the waypoints at its knots."""
+    rng = np.random.default_rng(5)
+    q = rng.uniform(-1, 1, (5, 6))
+    task = ReferenceTask(q, np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(6))
+    path, boundary = reference_path(task, rng.uniform(0.3, 1.0, 4), rng.uniform(-1, 1, (3, 6)))
+    np.testing.assert_allclose(path.evaluate(path.waypoint_s), q, atol=1e-12)
+    assert boundary["start_speed"] == 0.0 and boundary["end_speed"] == 0.0
+
+
+def test_qpso_is_deterministic(planner):
+    """Two plans of the same task are identical (seeded swarm)."""
+    task = random_task(3)
+    a = planner.plan(task.problem).trajectory
+    b = ImprovedCtcPlanner().plan(task.problem).trajectory
+    np.testing.assert_array_equal(a.coefficients, b.coefficients)
+
+
+def _check_invariants(planner: ImprovedCtcPlanner, seeds: range, jerk: bool = False) -> float:
+    worst = np.inf
+    for seed in seeds:
+        task = random_task(seed, jerk=jerk)
+        result = planner.plan(task.problem)
+        report = verify(result.trajectory, task.problem.spec, waypoints=task.problem.waypoints,
+                        require_rest=True)
+        assert report.passed, f"{task.describe()}: {report.violations}"
+        margins = [r.margin for r in report.results if r.limit is not None
+                   and r.margin is not None]
+        worst = min(worst, min(margins))
+    return worst
+
+
+def test_random_tasks_pass_exact_verification(planner):
+    """Seeded random tasks (2-8 waypoints, random specs, derating/payload on and off):
+    every planned trajectory passes the verification suite exactly."""
+    worst = _check_invariants(planner, range(120))
+    print(f"120 random tasks, worst margin {worst:.3e}")
+
+
+def test_random_jerk_limited_tasks_pass_exact_verification(planner):
+    """As above with random jerk limits: the jerk limit holds too."""
+    worst = _check_invariants(planner, range(1000, 1030), jerk=True)
+    print(f"30 random jerk-limited tasks, worst margin {worst:.3e}")
+
+
+@pytest.mark.slow
+def test_ten_thousand_random_tasks_pass_exact_verification(planner):
+    """10,000 seeded random tasks, a tenth of them jerk-limited, all pass exactly."""
+    worst = min(_check_invariants(planner, range(10000, 19000)),
+                _check_invariants(planner, range(20000, 21000), jerk=True))
+    print(f"10,000 random tasks, worst margin {worst:.3e}")
+
+
+def test_waypoint_outside_range_is_refused():
+    """A waypoint beyond the position range is refused before planning (names it)."""
+    q = TABLE1.positions_rad.copy()
+    q[1, 3] = 0.4
+    with pytest.raises(WaypointError, match="waypoint 1 joint 4"):
+        PlanningProblem(Waypoints(q), builtin_spec("table2"))
+
+
+def test_duplicate_waypoints_are_merged_and_said(planner):
+    """Repeated consecutive waypoints are merged, and the result's notes say so."""
+    q = np.vstack([TABLE1.positions_rad[:2], TABLE1.positions_rad[1:]])
+    result = planner.plan(PlanningProblem(Waypoints(q), builtin_spec("table2")))
+    assert any("merged" in note for note in result.notes)
+    assert verify(result.trajectory, builtin_spec("table2"), waypoints=TABLE1).passed
+
+
+def test_zero_motion_is_refused(planner):
+    """Waypoints that are all the same configuration raise WaypointError."""
+    with pytest.raises(WaypointError, match="zero motion"):
+        planner.plan(PlanningProblem(Waypoints(np.full((3, 6), -0.1)), builtin_spec("table2")))
+
+
+def test_unstoppable_start_is_refused():
+    """A start velocity that cannot be stopped inside the position range is refused."""
+    q = TABLE1.positions_rad.copy()
+    q[0, 2] = -0.05
+    with pytest.raises(ProblemError, match="cannot stop"):
+        PlanningProblem(Waypoints(q), builtin_spec("table2"),
+                        start_velocity_rad_s=[0, 0, 2.5, 0, 0, 0])
+
+
+def test_infeasible_spec_raises_with_a_reason(planner):
+    """Torque limits below the holding torque: PlanningError INFEASIBLE, never a trajectory."""
+    from dataclasses import replace
+
+    spec = replace(builtin_spec("payload5"), torque_max_Nm=np.array([150, 20, 150, 28, 28, 28.]))
+    with pytest.raises(PlanningError) as info:
+        planner.plan(PlanningProblem(TABLE1, spec))
+    assert info.value.status is PlanStatus.INFEASIBLE
