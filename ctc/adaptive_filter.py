@@ -422,6 +422,7 @@ class AdaptiveScalingFilter:
         self._grid_list = self._grid.tolist()
         self._grid_q, self._grid_v, self._grid_a = self._eval.many(self._grid)
         self._cap_acc = self._acc.copy()
+        self._rate_cap_b = max(self.config.rate_max, 1.0) ** 2
         self.excess_factor = 1.0
         self._normal_cap: tuple[np.ndarray | None, np.ndarray] = (None, self._acc)
         self._cap_b: np.ndarray | None = None
@@ -502,6 +503,7 @@ class AdaptiveScalingFilter:
             raise ValueError(f"rate_max must be finite and > 0, got {rate_max!r}")
         self.config = replace(self.config, rate_max=float(rate_max))
         self._theta_hi = np.array([self.config.rate_max, self.config.bandwidth_max_per_s])
+        self._rate_cap_b = max(self.config.rate_max, 1.0) ** 2
         self._cap_for = None
         self._refresh_cap()
 
@@ -561,6 +563,9 @@ class AdaptiveScalingFilter:
         rows = _with_next_rows(constraint_rows(self._grid[start:], self._grid_q[start:],
                                                self._grid_v[start:], self._grid_a[start:],
                                                spec, None, utilisation, acceleration))
+        # the rate itself is bounded: where the reference rests (q_ref' = 0) nothing else
+        # bounds it, and a rate without bound there is a setpoint stream that jumps
+        rows = replace(rows, b_max=np.minimum(rows.b_max, self._rate_cap_b))
         lines = bound_lines(rows)
         mvc = np.minimum(maximum_velocity_curve(rows, lines), BIG_B)
         mvc[-1] = min(mvc[-1], self._tail_b(acceleration * utilisation))
@@ -821,7 +826,7 @@ class AdaptiveScalingFilter:
         av = np.abs(v_next)
         with np.errstate(divide="ignore"):
             b_vel = float(np.min(np.where(av > ALPHA_EPS, (self._vel / av) ** 2, np.inf)))
-        cap = min(self.capacity_at(sigma_next, v_next, a_next), b_vel)
+        cap = min(self.capacity_at(sigma_next, v_next, a_next), b_vel, self._rate_cap_b)
         return (math.sqrt(cap) - self.rate) / self._dt
 
     def capacity_at(self, sigma: float, v: np.ndarray, a: np.ndarray,
@@ -844,7 +849,11 @@ class AdaptiveScalingFilter:
         if i >= len(self._grid_list):
             value = float(K[-1])
         else:
-            value = self._one_step(float(K[i]), self._grid_list[i] - sigma, acc, v, a)
+            # the rows at sigma and at the grid point ahead, as the grid's own pass does
+            delta = self._grid_list[i] - sigma
+            value = min(self._one_step(float(K[i]), delta, acc, v, a),
+                        self._one_step(float(K[i]), delta, acc, self._grid_v[i],
+                                       self._grid_a[i]))
         if which == "cap" and self.keeps_reference_limits and self.excess_factor == 1.0:
             return max(value, 1.0)
         return value
@@ -921,8 +930,11 @@ class AdaptiveScalingFilter:
         if r_lb > r_ub or still > 0.0 or b > rows.b_max:
             return
         i = bisect_right(self._grid_list, sigma_next)
-        reach = float(cap_b[-1]) if i >= len(self._grid_list) else self._one_step(
-            float(cap_b[i]), self._grid_list[i] - sigma_next, cap_acc, v_next, a_next)
+        reach = float(cap_b[-1]) if i >= len(self._grid_list) else min(
+            self._one_step(float(cap_b[i]), self._grid_list[i] - sigma_next, cap_acc, v_next,
+                           a_next),
+            self._one_step(float(cap_b[i]), self._grid_list[i] - sigma_next, cap_acc,
+                           self._grid_v[i], self._grid_a[i]))
         if (self.rate + max(r_lb, floor) * self._dt) ** 2 <= reach:
             self.excess_factor = 1.0
             self._cap_b, self._cap_acc = cap_b, cap_acc
@@ -938,9 +950,11 @@ class AdaptiveScalingFilter:
                 return False
             K = self._controllable_b(self._acc * factor, 1.0)
             i = bisect_right(self._grid_list, sigma_next)
-            reach = float(K[-1]) if i >= len(self._grid_list) else self._one_step(
-                float(K[i]), self._grid_list[i] - sigma_next, self._acc * factor, v_next,
-                a_next)
+            reach = float(K[-1]) if i >= len(self._grid_list) else min(
+                self._one_step(float(K[i]), self._grid_list[i] - sigma_next,
+                               self._acc * factor, v_next, a_next),
+                self._one_step(float(K[i]), self._grid_list[i] - sigma_next,
+                               self._acc * factor, self._grid_v[i], self._grid_a[i]))
             return (self.rate + max(r_lb, floor) * self._dt) ** 2 <= reach
 
         lo, hi = 1.0, 2.0

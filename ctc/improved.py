@@ -239,9 +239,13 @@ class ImprovedCtcPlanner(Planner):
         labelled = {"qpso": result.best_x, **seeds}
         candidates = []
         for label, x in labelled.items():
-            durations, velocities = decode(np.clip(x, lower, upper)[None])
-            critical = float(objective(np.clip(x, lower, upper)[None])[0])
-            retimed = self._coarse_duration(task, durations[0], velocities[0, 1:-1], spec)
+            x = np.clip(x, lower, upper)
+            durations, velocities = decode(x[None])
+            critical = float(objective(x[None])[0])
+            same = [c for c, y in zip(candidates, labelled.values()) if np.array_equal(
+                np.clip(y, lower, upper), x)]
+            retimed = same[0].retimed_duration_s if same else self._coarse_duration(
+                task, durations[0], velocities[0, 1:-1], spec)
             candidates.append(ReferenceCandidate(label, durations[0], velocities[0, 1:-1],
                                                  critical, retimed))
         chosen = min(candidates, key=lambda c: c.retimed_duration_s)

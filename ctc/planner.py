@@ -1,9 +1,12 @@
 """The planner interface: one problem in, one result record (or a typed error) out.
 
 Every planner (traditional CTC, improved CTC, the Drake and toppra baselines) implements
-:class:`Planner`. ``plan`` either returns a :class:`PlanResult` whose trajectory keeps the
-limits, or raises :class:`PlanningError` saying why; it never returns a violating
-trajectory as a success.
+:class:`Planner`. ``plan`` returns a :class:`PlanResult` or raises :class:`PlanningError`
+saying why. The toolkit's own planners (traditional and improved CTC) check their output
+against the limits and never return a violating trajectory as a success. The baselines
+(Drake and toppra) are peers reproduced as their methods work: they impose limits at grid
+points only, so their exact trajectories can overshoot between grid points, and the
+verification suite reports it (that is what the comparison shows).
 """
 
 from __future__ import annotations

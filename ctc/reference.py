@@ -103,9 +103,9 @@ def critical_durations(task: ReferenceTask, durations_s: np.ndarray,
     k = np.arange(6, dtype=float)
     d1 = c[:, :, 1:, :] * k[1:, None]
     d2 = d1[:, :, 1:, :] * k[1:-1, None]
-    q = np.einsum("pmsk,pmkn->pmsn", X, c)
-    qd = np.einsum("pmsk,pmkn->pmsn", X[..., :5], d1)
-    qdd = np.einsum("pmsk,pmkn->pmsn", X[..., :4], d2)
+    q = np.matmul(X, c)
+    qd = np.matmul(X[..., :5], d1)
+    qdd = np.matmul(X[..., :4], d2)
     speed = np.linalg.norm(qd, axis=-1, keepdims=True)
     scale = np.maximum(np.abs(qd) / spec.velocity_max_rad_s,
                        derated_acceleration_scale(speed, np.abs(qdd),
@@ -113,7 +113,7 @@ def critical_durations(task: ReferenceTask, durations_s: np.ndarray,
                                                   spec.velocity_derating_per_s))
     if spec.jerk_max_rad_s3 is not None:
         d3 = d2[:, :, 1:, :] * k[1:-2, None]
-        qddd = np.einsum("pmsk,pmkn->pmsn", X[..., :3], d3)
+        qddd = np.matmul(X[..., :3], d3)
         scale = np.maximum(scale, np.cbrt(np.abs(qddd) / spec.jerk_max_rad_s3))
     lam = scale.reshape(scale.shape[0], -1).max(axis=1)
     span = spec.position_max_rad - spec.position_min_rad
@@ -146,9 +146,9 @@ def path_time_estimates(task: ReferenceTask, durations_s: np.ndarray,
     k = np.arange(6, dtype=float)
     d1 = c[:, :, 1:, :] * k[1:, None]
     d2 = d1[:, :, 1:, :] * k[1:-1, None]
-    q = np.einsum("pmsk,pmkn->pmsn", X, c)
-    dq = np.einsum("pmsk,pmkn->pmsn", X[..., :5], d1)
-    ddq = np.einsum("pmsk,pmkn->pmsn", X[..., :4], d2)
+    q = np.matmul(X, c)
+    dq = np.matmul(X[..., :5], d1)
+    ddq = np.matmul(X[..., :4], d2)
     t_local = tau[None, None, :] * durations_s[:, :, None]
     offsets = np.concatenate([np.zeros((P, 1)), np.cumsum(durations_s, axis=1)[:, :-1]], axis=1)
     t = (offsets[:, :, None] + t_local).reshape(P, -1)
@@ -174,6 +174,7 @@ def path_time_estimates(task: ReferenceTask, durations_s: np.ndarray,
                         (-kd + np.sqrt(kd**2 + 4.0 * kappa * a0)) / (2.0 * kappa),
                         np.where(kd > 0.0, a0 / np.where(kd > 0.0, kd, 1.0), np.inf))
         budget = np.min(np.where(np.abs(u) > 1e-12, a0 / np.abs(u), np.inf), axis=-1)
+    budget = np.minimum(budget, 1e6 * float(np.max(a0)))  # finite where the tangent vanishes
     mvc = np.min(np.minimum(b_vel, root**2), axis=-1)
     mvc[:, 0] = np.minimum(mvc[:, 0], 0.0 if not np.any(task.start_velocity_rad_s) else np.inf)
     mvc[:, -1] = np.minimum(mvc[:, -1], 0.0 if not np.any(task.end_velocity_rad_s) else np.inf)

@@ -9,6 +9,16 @@ from __future__ import annotations
 import importlib
 
 from ctc.planner import Planner, PlannerKind
+from ur5e.errors import ToolkitError
+
+
+class UnknownPlannerError(ToolkitError):
+    """A planner name that is not one of the shipped kinds."""
+
+    def __init__(self, name: object) -> None:
+        known = ", ".join(k.value for k in PlannerKind)
+        super().__init__(f"unknown planner {name!r} (known: {known})")
+        self.name = name
 
 # kind -> (module, class) of its one implementation file
 _IMPLEMENTATIONS: dict[PlannerKind, tuple[str, str]] = {
@@ -21,7 +31,10 @@ _IMPLEMENTATIONS: dict[PlannerKind, tuple[str, str]] = {
 
 def planner_class(kind: PlannerKind | str) -> type[Planner]:
     """The class implementing ``kind`` (a PlannerKind or its CLI name)."""
-    kind = kind if isinstance(kind, PlannerKind) else PlannerKind(kind)
+    try:
+        kind = kind if isinstance(kind, PlannerKind) else PlannerKind(kind)
+    except ValueError:
+        raise UnknownPlannerError(kind) from None
     module_name, class_name = _IMPLEMENTATIONS[kind]
     return getattr(importlib.import_module(module_name), class_name)
 

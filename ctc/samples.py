@@ -7,7 +7,6 @@ derivatives that were not recorded are estimates. :class:`TrajectorySamples` say
 
 from __future__ import annotations
 
-import csv
 import io
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -17,7 +16,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ctc.errors import InputFileError, TrajectoryError
-from ctc.files import write_text_atomic
+from ctc.files import read_csv_rows, write_text_atomic
 
 EXACT = "exact"
 RECORDED = "recorded"
@@ -201,15 +200,7 @@ def read_samples_csv(path: str | Path) -> TrajectorySamples:
     Row numbers in errors count the header as row 1.
     """
     p = str(path)
-    try:
-        text = Path(path).read_text()
-    except FileNotFoundError:
-        raise InputFileError("file not found", path=p) from None
-    except OSError as exc:
-        raise InputFileError(f"cannot read ({exc.strerror})", path=p) from exc
-    rows = [row for row in csv.reader(io.StringIO(text)) if any(cell.strip() for cell in row)]
-    if not rows:
-        raise InputFileError("file is empty", path=p)
+    rows = read_csv_rows(path)
     header, body = rows[0], rows[1:]
     q_cols, qd_cols, qdd_cols = _column_groups(header, p)
     if len(body) < 2:

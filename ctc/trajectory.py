@@ -19,7 +19,7 @@ import numpy as np
 
 from ctc import polynomial
 from ctc.errors import InputFileError, TrajectoryError
-from ctc.files import write_text_atomic
+from ctc.files import to_jsonable, write_text_atomic
 from ctc.samples import TrajectorySamples
 
 JSON_FORMAT = "ctc.joint_trajectory"
@@ -236,7 +236,7 @@ class JointTrajectory:
                      "(t - breaks_s[segment])**k",
             "breaks_s": self.breaks_s.tolist(),
             "coefficients": np.transpose(self.coefficients, (0, 2, 1)).tolist(),
-            "metadata": _jsonable(dict(self.metadata)),
+            "metadata": to_jsonable(dict(self.metadata)),
         }
 
     @classmethod
@@ -296,21 +296,6 @@ class JointTrajectory:
             self.save_csv(path, rate_hz)
         else:
             raise InputFileError("output must end in .json or .csv", path=str(path))
-
-
-def _jsonable(value: object) -> object:
-    """Metadata made JSON-safe (numpy scalars and arrays to Python, others to str)."""
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if value is None or isinstance(value, (bool, int, float, str)):
-        return value
-    return str(value)
 
 
 def concatenate(parts: list[JointTrajectory]) -> JointTrajectory:

@@ -6,15 +6,13 @@ is the seed's Table 1.
 
 from __future__ import annotations
 
-import csv
-import io
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ctc.errors import InputFileError, WaypointError
-from ctc.files import write_text_atomic
+from ctc.files import read_csv_rows, write_text_atomic
 from ctc.samples import parse_numeric_rows
 
 TABLE1_RAD = (
@@ -71,15 +69,7 @@ TABLE1 = Waypoints(np.array(TABLE1_RAD), name="table1")
 def read_waypoints_csv(path: str | Path) -> Waypoints:
     """Read a ``q1..qn`` CSV; errors name the file, row (header = row 1) and column."""
     p = str(path)
-    try:
-        text = Path(path).read_text()
-    except FileNotFoundError:
-        raise InputFileError("file not found", path=p) from None
-    except OSError as exc:
-        raise InputFileError(f"cannot read ({exc.strerror})", path=p) from exc
-    rows = [row for row in csv.reader(io.StringIO(text)) if any(c.strip() for c in row)]
-    if not rows:
-        raise InputFileError("file is empty", path=p)
+    rows = read_csv_rows(path)
     header = [h.strip() for h in rows[0]]
     expected = [f"q{i + 1}" for i in range(len(header))]
     if header != expected:

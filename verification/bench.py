@@ -45,6 +45,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from ctc.files import to_jsonable
 from ctc.planner import Planner, PlannerKind, PlanningError, PlanResult
 from ctc.problem import PlanningProblem
 from ctc.registry import make_planner
@@ -224,7 +225,7 @@ class PlannerRun:
                 f"{self.timing!r}, verified={passed})")
 
     def to_dict(self, with_times: bool = True) -> dict:
-        return _jsonable({
+        return to_jsonable({
             "planner": self.planner, "status": self.status, "duration_s": self.duration_s,
             "timing": None if self.timing is None else self.timing.to_dict(with_times),
             "verification": None if self.verification is None else dict(self.verification),
@@ -284,7 +285,7 @@ class ProblemRecord:
             entry["ratio_to_lower_bound"] = self.ratio_to_lower_bound(r.planner)
             entry["ratio_to_best"] = self.ratio_to_best(r.planner)
             runs.append(entry)
-        return _jsonable({
+        return to_jsonable({
             "name": self.name, "group": self.group.value, "spec": self.spec_name,
             "waypoints": self.waypoint_count, "seed": self.seed,
             "description": self.description, "lower_bound": self.lower_bound.to_dict(),
@@ -440,7 +441,7 @@ class BenchResult:
         return targets(self)
 
     def to_dict(self) -> dict:
-        return _jsonable({
+        return to_jsonable({
             "schema": SCHEMA,
             "config": self.config.to_dict(),
             "environment": dict(self.environment),
@@ -989,20 +990,3 @@ def run_bench(config: BenchConfig | None = None,
     session.section("end")
     return BenchResult(config, env, dict(session.load_average), tuple(problems), scaling,
                        speed, _ruckig_status(session), session.elapsed_s())
-
-
-def _jsonable(value: object) -> object:
-    """Plain JSON values: numpy to Python, non-finite floats to None, mappings to dicts."""
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, np.generic):
-        return _jsonable(value.item())
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if value is None or isinstance(value, (bool, int, float, str)):
-        return value
-    return str(value)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import statistics
 import time
 
+from ctc.files import to_jsonable
 from ctc.planner import Planner, PlanningError, PlanResult
 from ctc.problem import PlanningProblem
 from verification.suite import verify
@@ -31,7 +32,7 @@ def plan_summary(problem: PlanningProblem, result: PlanResult | None, solve_time
     if result is None:
         assert error is not None
         return {"planner": error.planner, "status": error.status.value, "error": str(error),
-                "details": _jsonable(error.details), "duration_s": None,
+                "details": to_jsonable(error.details), "duration_s": None,
                 "solve_time_s": None, "verification": None}
     report = verify(result.trajectory, problem.spec, waypoints=problem.waypoints,
                     require_rest=problem.starts_at_rest and problem.ends_at_rest)
@@ -52,21 +53,5 @@ def plan_summary(problem: PlanningProblem, result: PlanResult | None, solve_time
         },
         "impact": report.impact.to_dict() if hasattr(report.impact, "to_dict") else None,
         "notes": list(result.notes),
-        "details": _jsonable(dict(result.details)),
+        "details": to_jsonable(dict(result.details)),
     }
-
-
-def _jsonable(value: object) -> object:
-    import numpy as np
-
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if value is None or isinstance(value, (bool, int, float, str)):
-        return value
-    return str(value)
