@@ -39,21 +39,33 @@ gradient is analytic (checked against finite differences in the tests).
 
 **The guarantee** does not rest on the adaptation: the filter's path acceleration is
 clipped, every cycle, into the exact Eq. 14 interval at the current setpoint (every
-acceleration and torque row, the spec's tolerance as the only slack), and capped so that
-the next rate stays inside the velocity limits there and inside the controllable set: the
-largest b from which the reference's end can still be reached under the current limits,
-from the backward pass of :mod:`ctc.retiming` on a grid in reference time (computed with a
-small margin, recomputed when the limits fall below those it was computed for). While the
-current limits are at least the ones the reference was planned for, every rate in [0, 1]
-is controllable (the reference itself at rate 1, or any slower constant rate, keeps them),
-so the cap never slows a reference that keeps its own limits.
+acceleration and torque row, half the spec's tolerance as the only slack), narrowed so the
+acceleration rows also hold at the end of the cycle (where sigma_ddot is still the same),
+and capped so that the next rate stays inside the velocity limits where sigma really lands
+and inside the controllable set: the largest b from which the reference's end can still be
+reached under the current limits, from the backward pass of :mod:`ctc.retiming` on a grid
+in reference time (finer where the reference is slow or its acceleration swings, both
+sides of every acceleration jump, each point's rows together with the next point's; in
+stretches where the reference rests the set is capped at the rate that stretch can be held
+at; the rate itself is capped at ``max(rate_max, 1)``). The set is computed at
+``1 - lookahead_margin`` of the current limits and recomputed when they fall below those
+it was computed for; between grid points it is evaluated as the backward pass's own step.
+While the current limits are at least what the reference uses at rate 1
+(:func:`reference_usage`), every rate in [0, 1] is controllable (the reference itself, or
+any slower constant rate, keeps them), so the cap never slows a reference that keeps its
+own limits; the filter then plays it exactly.
 
-When the current setpoint cannot keep the limits at all (the limits dropped faster than the
-rate can follow: the Eq. 14 interval is empty, or the speed already exceeds the new limit)
-the filter takes the path acceleration with the smallest worst normalised excess, the best
-rate allowed, and reports it (:attr:`FilterStatus.UNFOLLOWABLE` with the excess); when only
-the cap cannot be met it brakes at the limit and reports that
-(:attr:`FilterStatus.BRAKING_AT_LIMIT`).
+When the rate is above the set with the margin but braking at the real limits still
+reaches the set without it, the filter brakes at the limits
+(:attr:`FilterStatus.BRAKING_AT_LIMIT`). When no admissible motion reaches the end any more
+(the limits dropped faster than the rate can follow, e.g. during the final braking), it
+finds the smallest factor lambda on the acceleration and torque limits under which one
+does, slows at the best rate those allow until the state is controllable under the real
+limits again, and reports every setpoint past the real limits as
+:attr:`FilterStatus.UNFOLLOWABLE` with its excess (worst over rows of (|value| + kappa
+sqrt(b) - limit) / limit, and |qd_i| / v_max - 1). When even the current setpoint cannot
+keep the limits (empty interval, speed already past a new velocity limit) it takes the
+path acceleration with the smallest worst excess and reports that.
 
 Not enforced by the filter: jerk limits (the commanded path acceleration may switch between
 cycles) and position limits (the reference's geometry fixes where the arm goes; the filter
@@ -83,6 +95,7 @@ from ctc.trajectory import JointTrajectory
 from ur5e.model import UR5eModel
 
 BIG_B = 1e8  # b = sigma_dot^2 bound where nothing limits the rate (an end at rest)
+SLOW_FRACTION = 0.05  # the reference is "slow" below this fraction of its top speed
 
 
 @dataclass(frozen=True)
@@ -94,7 +107,11 @@ class FilterConfig:
     ``bandwidth_step_per_s`` are the diagonal of alpha in Eq. 15; ``gradient_steps`` the
     iterations m per cycle. The horizon is ``horizon_points`` predictions every
     ``horizon_stride`` cycles. ``lookahead_spacing_s`` is the controllable set's grid in
-    reference time, computed at ``1 - lookahead_margin`` of the current limits.
+    reference time (up to ``lookahead_refine`` times denser where the reference is slow or
+    its acceleration swings), computed at ``1 - lookahead_margin`` of the current limits:
+    limits that later drop by less than the margin never leave the motion outside it.
+    ``torque_rows``: impose the torque rows at each setpoint when the spec limits torque
+    and a model is given (the controllable set itself is kinematic).
     """
 
     period_s: float = 0.002
@@ -396,6 +413,7 @@ class AdaptiveScalingFilter:
         self._acc = np.array(spec.acceleration_max_rad_s2, dtype=float)
         self._vel = np.array(spec.velocity_max_rad_s, dtype=float)
         self._derating = np.array(spec.velocity_derating_per_s, dtype=float)
+        self._derating_list = self._derating.tolist()
         if reference_limits is None:
             reference_limits = reference_usage(reference, self._derating)
         self._ref_acc = np.array(reference_limits[0], dtype=float)
@@ -436,6 +454,8 @@ class AdaptiveScalingFilter:
             else cfg.rate_max
         self.theta = np.array([start_rate, cfg.bandwidth_per_s])
         self.finished = False
+        self._acc_list = self._acc.tolist()
+        self._update_keeps()
         self._refresh_cap()
         cap0 = self.capacity_b(self.sigma)
         _, v0, _ = self._eval.at(self.sigma)
@@ -460,6 +480,7 @@ class AdaptiveScalingFilter:
         probe = np.linspace(start, end, 16 * count + 1)
         _, v, a = self._eval.many(probe)
         speed = np.linalg.norm(v, axis=1)
+        self._probe, self._probe_speed = probe, speed
         top = float(speed.max())
         if top <= 0.0:
             return np.linspace(start, end, count + 1)
@@ -521,6 +542,8 @@ class AdaptiveScalingFilter:
         if changed:
             self.excess_factor = 1.0
             self._full_b = None
+            self._acc_list = self._acc.tolist()
+            self._update_keeps()
             self._refresh_cap()
 
     @property
@@ -531,9 +554,12 @@ class AdaptiveScalingFilter:
     @property
     def keeps_reference_limits(self) -> bool:
         """True while the current limits are at least those the reference keeps at rate 1."""
+        return self._keeps
+
+    def _update_keeps(self) -> None:
         tol = self.spec.tolerance
-        return bool(np.all(self._acc + tol.acceleration_rad_s2 >= self._ref_acc)
-                    and np.all(self._vel + tol.velocity_rad_s >= self._ref_vel))
+        self._keeps = bool(np.all(self._acc + tol.acceleration_rad_s2 >= self._ref_acc)
+                           and np.all(self._vel + tol.velocity_rad_s >= self._ref_vel))
 
     def _refresh_cap(self) -> None:
         """Recompute the controllable set when the limits fell below the ones it is for, or
@@ -568,27 +594,41 @@ class AdaptiveScalingFilter:
         rows = replace(rows, b_max=np.minimum(rows.b_max, self._rate_cap_b))
         lines = bound_lines(rows)
         mvc = np.minimum(maximum_velocity_curve(rows, lines), BIG_B)
-        mvc[-1] = min(mvc[-1], self._tail_b(acceleration * utilisation))
+        mvc = np.minimum(mvc, self._slow_region_b(self._grid[start:],
+                                                  acceleration * utilisation))
         out = np.full(self._grid.size, BIG_B)
         out[start:] = backward_pass(rows, lines, mvc, float(mvc[-1]))
         self.cap_updates += 1
         return out
 
-    def _tail_b(self, acceleration: np.ndarray, samples: int = 24) -> float:
-        """A rate that the last grid interval can be played at, held constant: b with
-        |q_ref''| b + k ||q_ref'|| sqrt(b) <= a_0 at dense samples there.
+    def _slow_region_b(self, s: np.ndarray, acceleration: np.ndarray) -> np.ndarray:
+        """(len(s),) b bounds: inside each stretch where the reference is slow (below
+        ``SLOW_FRACTION`` of its top speed, e.g. coming to rest), the rate at which that
+        whole stretch can be played held constant, |q_ref''| b + k ||q_ref'|| sqrt(b) <=
+        a_0 at dense samples of it; BIG_B elsewhere.
 
-        Where the reference comes to rest its tangent vanishes and the rows say nothing at
-        the end point itself, so a grid alone would let the rate grow without bound over
-        the last interval (the joint velocity v*sigma_dot would then jump to zero at the
-        end). Holding the rate constant there needs only the curvature rows, which this
-        bounds.
+        Where the reference rests its tangent vanishes and the rows say little about the
+        points next to it, so a grid in reference time would let the rate grow without bound
+        there and the setpoints would jump. Holding the rate needs only the curvature rows;
+        capping the set to that is conservative, never optimistic.
         """
-        t = np.linspace(self._grid[-2], self._grid[-1], samples)
-        _, v, a = self._eval.many(t)
-        kv = self._derating[None, :] * np.linalg.norm(v, axis=1)[:, None]
-        x = _still_rate_bound(np.abs(a), kv, acceleration[None, :])
-        return float(min(np.min(x * x), BIG_B))
+        out = np.full(s.shape, BIG_B)
+        probe, speed = self._probe, self._probe_speed
+        slow = speed < SLOW_FRACTION * max(float(speed.max()), 1e-300)
+        if not np.any(slow):
+            return out
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], slow.astype(int), [0]])))
+        for lo_i, hi_i in zip(edges[::2], edges[1::2]):
+            a_lo = probe[max(lo_i - 1, 0)]
+            a_hi = probe[min(hi_i, probe.size - 1)]
+            t = np.linspace(a_lo, a_hi, 4 * (hi_i - lo_i) + 8)
+            _, v, a = self._eval.many(t)
+            kv = self._derating[None, :] * np.linalg.norm(v, axis=1)[:, None]
+            x = _still_rate_bound(np.abs(a), kv, acceleration[None, :])
+            bound = float(min(np.min(x * x), BIG_B))
+            inside = (s >= a_lo) & (s <= a_hi)
+            out[inside] = np.minimum(out[inside], bound)
+        return out
 
     def capacity_b(self, sigma: float) -> float:
         """The largest b = sigma_dot^2 kept controllable at reference time ``sigma``."""
@@ -732,9 +772,16 @@ class AdaptiveScalingFilter:
         points = np.minimum(self.sigma + self.rate * self._offsets, end)
         Q, V, A = self._eval.many(points)
         q, v, a = Q[0], V[0], A[0]
-        horizon = (V[2:], A[2:], self._capacity_many(points[2:]))
-        cost = self._adapt(horizon)
-        nominal = self.nominal_rate_dot()
+        # At rest in the planned motion (rate 1 = r = r_max, w = w0, limits the reference
+        # keeps) every term of J and of its gradient is zero: Eq. 15 leaves theta as it is.
+        steady = (self.rate == 1.0 and self.excess_factor == 1.0 and self._keeps
+                  and self.theta[0] == 1.0 == self.config.rate_max
+                  and self.theta[1] == self.config.bandwidth_per_s)
+        if steady:
+            cost, nominal = 0.0, 0.0
+        else:
+            cost = self._adapt((V[2:], A[2:], self._capacity_many(points[2:])))
+            nominal = self.nominal_rate_dot()
         b = self.rate * self.rate
         floor = -self.rate / self._dt                    # the rate never goes negative
         if self.excess_factor > 1.0:
@@ -742,7 +789,8 @@ class AdaptiveScalingFilter:
         factor = self.excess_factor
         rows = self.point_rows(q, v, a, factor)
         r_lb, r_ub, still_excess = rate_interval(rows, b, self._slack)
-        if r_lb <= r_ub:
+        if r_lb <= r_ub and not (steady and r_lb <= 0.0 <= r_ub):
+            # (holding rate 1 on a reference that keeps its limits keeps them at the far end)
             r_lb, r_ub = self._with_far_end(r_lb, r_ub, V[1], A[1], factor)
         cap_hi = self._rate_cap(points[1], V[1], A[1])
         if r_lb > r_ub or still_excess > 0.0 or b > rows.b_max:
@@ -764,7 +812,7 @@ class AdaptiveScalingFilter:
             else:
                 sdd, status, rows, r_lb, r_ub = self._outside_cap(
                     q, v, a, b, nominal, floor, low, points[1], V[1], A[1])
-        if status is not FilterStatus.UNFOLLOWABLE:
+        if status is not FilterStatus.UNFOLLOWABLE and not (steady and sdd <= 0.0):
             capped = self._keep_next_velocity(sdd)
             if capped < sdd:
                 sdd = max(capped, r_lb)  # never past this setpoint's acceleration rows
@@ -805,19 +853,21 @@ class AdaptiveScalingFilter:
         not carry the motion past the limit between two setpoints. Left as it is when the
         two do not meet (the next cycle's own bounds then decide)."""
         sd, dt = self.rate, self._dt
-        acc = self._acc * factor + 0.5 * self.spec.tolerance.acceleration_rad_s2
-        alpha = v_next + 2.0 * a_next * sd * dt
-        kx = self._derating * math.sqrt(float(v_next @ v_next)) * sd
-        base = a_next * (sd * sd)
-        low, high = -acc + kx - base, acc - kx - base
-        moving = np.abs(alpha) > ALPHA_EPS
-        if not np.any(moving):
-            return r_lb, r_ub
-        al = np.where(moving, alpha, 1.0)
-        pos = al > 0.0
-        f_lb = float(np.max(np.where(moving, np.where(pos, low, high) / al, -np.inf)))
-        f_ub = float(np.min(np.where(moving, np.where(pos, high, low) / al, np.inf)))
-        lo, hi = max(r_lb, f_lb), min(r_ub, f_ub)
+        tol = 0.5 * self.spec.tolerance.acceleration_rad_s2
+        vs, as_ = v_next.tolist(), a_next.tolist()
+        speed = math.sqrt(sum(x * x for x in vs)) * sd
+        b = sd * sd
+        lo, hi = r_lb, r_ub
+        for vi, ai, Ai, ki in zip(vs, as_, self._acc_list, self._derating_list):
+            alpha = vi + 2.0 * ai * sd * dt
+            if abs(alpha) <= ALPHA_EPS:
+                continue
+            room = Ai * factor + tol - ki * speed
+            low, high = -room - ai * b, room - ai * b
+            if alpha > 0.0:
+                lo, hi = max(lo, low / alpha), min(hi, high / alpha)
+            else:
+                lo, hi = max(lo, high / alpha), min(hi, low / alpha)
         return (lo, hi) if lo <= hi else (r_lb, r_ub)
 
     def _rate_cap(self, sigma_next: float, v_next: np.ndarray, a_next: np.ndarray) -> float:
@@ -861,33 +911,40 @@ class AdaptiveScalingFilter:
     def _one_step(self, K_next: float, delta: float, acc: np.ndarray, v: np.ndarray,
                   a: np.ndarray) -> float:
         """max b with lower(b) <= (K_next - b) / (2 delta) for every acceleration row, and
-        the rows with q_ref' = 0 kept."""
+        the rows with q_ref' = 0 kept (scalar arithmetic: six joints, every cycle)."""
         if delta <= 1e-12:
             return K_next
-        av = np.abs(v)
-        speed = math.sqrt(float(v @ v))
-        kappa = self._derating * speed
-        moving = av > ALPHA_EPS
         inv = 0.5 / delta
-        safe_v = np.where(moving, v, 1.0)
-        A2 = -a / safe_v + inv                     # lower(b) = -A/|v| - (a/v) b + (k/|v|) x
-        B2 = np.where(moving, kappa / np.where(moving, av, 1.0), 0.0)
-        C2 = -acc / np.where(moving, av, 1.0) - K_next * inv
-        with np.errstate(divide="ignore", invalid="ignore"):
-            disc = B2 * B2 - 4.0 * A2 * C2
-            root = np.sqrt(np.maximum(disc, 0.0))
-            up = (-B2 + root) / (2.0 * A2)          # A2 > 0: the positive root
-            lo_root = np.where(A2 < 0.0, np.where(disc < 0.0, np.inf,
-                                                  (-B2 + root) / (2.0 * A2)), up)
-        x = np.where(A2 > 0.0, up, np.where(A2 < 0.0, np.where(lo_root > 0.0, lo_root,
-                                                                np.inf), np.inf))
-        x = np.where(A2 == 0.0, np.where(B2 > 0.0, -C2 / np.where(B2 > 0.0, B2, 1.0), np.inf),
-                     x)
-        best = float(np.min(np.where(moving, x * x, np.inf)))
-        if not np.all(moving):
-            xs = _still_rate_bound(np.abs(a), kappa, acc)
-            best = min(best, float(np.min(np.where(moving, np.inf, xs * xs))))
-        return min(best, BIG_B)
+        vs, as_, accs = v.tolist(), a.tolist(), acc.tolist()
+        speed = math.sqrt(sum(x * x for x in vs))
+        best = BIG_B
+        for vi, ai, Ai, ki in zip(vs, as_, accs, self._derating_list):
+            kappa = ki * speed
+            avi = abs(vi)
+            if avi > ALPHA_EPS:
+                # lower(b) = -A/|v| - (a/v) b + (k||v||/|v|) x, x = sqrt(b)
+                A2 = inv - ai / vi
+                B2 = kappa / avi
+                C2 = -Ai / avi - K_next * inv
+                if A2 > 0.0:
+                    x = (-B2 + math.sqrt(B2 * B2 - 4.0 * A2 * C2)) / (2.0 * A2)
+                elif A2 == 0.0:
+                    x = -C2 / B2 if B2 > 0.0 else math.inf
+                else:
+                    disc = B2 * B2 - 4.0 * A2 * C2
+                    x = math.inf
+                    if disc >= 0.0:
+                        root = (-B2 + math.sqrt(disc)) / (2.0 * A2)
+                        x = root if root > 0.0 else math.inf
+            else:
+                aa = abs(ai)
+                if aa > 1e-12:
+                    x = (-kappa + math.sqrt(kappa * kappa + 4.0 * aa * Ai)) / (2.0 * aa)
+                else:
+                    x = Ai / kappa if kappa > 0.0 else math.inf
+            if x * x < best:
+                best = x * x
+        return best
 
     def _outside_cap(self, q: np.ndarray, v: np.ndarray, a: np.ndarray, b: float,
                      nominal: float, floor: float, low: float, sigma_next: float,

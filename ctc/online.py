@@ -153,7 +153,7 @@ class OnlineConfig:
     waypoint_defer_s: float = 0.01
     sigma_margin: float = 3.0
     filter: FilterConfig = field(default_factory=FilterConfig)
-    reference_rate_max: float = 3.0
+    reference_rate_max: float = 2.0
     reference_samples_per_segment: int = 16
     reference_candidates: int = 16
     moving_start_path: frozenset[PlannerKind] = frozenset({PlannerKind.TOPPRA,
