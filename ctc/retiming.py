@@ -290,13 +290,10 @@ def forward_pass(rows: PathRows, lines: tuple[np.ndarray, ...], K: np.ndarray,
             if upper < a:
                 a = upper
         if a > 0.0:
-            reduced = _respect_far_end(far, k, bk, a, delta[k])
-            if reduced < a:
-                a = max(reduced, _lower_bound(lower, k, bk, root))
-        elif a < 0.0:
-            # Braking onto the controllable boundary: the backward pass's root and this step
-            # can differ by rounding, which must not push the braking past its bound.
-            a = max(a, _lower_bound(lower, k, bk, root))
+            a = _respect_far_end(far, k, bk, a, delta[k])
+        # On the controllable boundary or the maximum velocity curve the interval shrinks to
+        # a point and rounding can put the step just below the lower bound; never past it.
+        a = max(a, _lower_bound(lower, k, bk, root))
         sdd.append(a)
         nxt = bk + 2.0 * delta[k] * a
         b.append(nxt if nxt > 0.0 else 0.0)
