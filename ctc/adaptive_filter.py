@@ -593,6 +593,8 @@ class AdaptiveScalingFilter:
         # bounds it, and a rate without bound there is a setpoint stream that jumps
         rows = replace(rows, b_max=np.minimum(rows.b_max, self._rate_cap_b))
         lines = bound_lines(rows)
+        # with the next point's rows the pairs across an acceleration jump count too: one
+        # path acceleration must serve both sides, the rate cannot change in between
         mvc = np.minimum(maximum_velocity_curve(rows, lines), BIG_B)
         mvc = np.minimum(mvc, self._slow_region_b(self._grid[start:],
                                                   acceleration * utilisation))

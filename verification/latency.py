@@ -68,8 +68,13 @@ class PeerLatencies:
     toppra_duration_s: float
 
     def to_dict(self) -> dict:
-        return {"ruckig": {**self.ruckig.to_dict(), "duration_s": self.ruckig_duration_s},
-                "toppra": {**self.toppra.to_dict(), "duration_s": self.toppra_duration_s}}
+        def finite(v: float) -> float | None:
+            return v if np.isfinite(v) else None
+
+        return {"ruckig": {**self.ruckig.to_dict(),
+                           "duration_s": finite(self.ruckig_duration_s)},
+                "toppra": {**self.toppra.to_dict(),
+                           "duration_s": finite(self.toppra_duration_s)}}
 
 
 def time_ruckig(repeat: int = 2000) -> tuple[LatencyStats, float]:
@@ -131,8 +136,17 @@ def time_toppra(repeat: int = 200) -> tuple[LatencyStats, float]:
 
 
 def peer_latencies(ruckig_repeat: int = 2000, toppra_repeat: int = 200) -> PeerLatencies:
-    """ruckig's and toppra's latencies, timed now (the same run as the caller's)."""
-    ruckig_stats, ruckig_duration = time_ruckig(ruckig_repeat)
+    """ruckig's and toppra's latencies, timed now (the same run as the caller's).
+
+    ruckig is the optional ``bench`` dependency; without it its figures are empty and say
+    so.
+    """
+    try:
+        ruckig_stats, ruckig_duration = time_ruckig(ruckig_repeat)
+    except ImportError:
+        ruckig_stats = LatencyStats.of([], "ruckig not installed (pip install "
+                                           "'ctc-toolkit[bench]')")
+        ruckig_duration = float("nan")
     toppra_stats, toppra_duration = time_toppra(toppra_repeat)
     return PeerLatencies(ruckig_stats, ruckig_duration, toppra_stats, toppra_duration)
 

@@ -874,9 +874,10 @@ class ClosedLoopSimulation:
         """Replans timed from ``latency_samples`` commanded states of the run.
 
         target-change and table1 time the replan a new target makes (the planner, or the
-        critical reference), limit-drop the retime a change of limits makes; every sampled
-        cycle is one where the arm moves, sampled evenly (cycles repeat when the motion has
-        fewer than the samples asked for). The run itself is not touched.
+        critical reference) toward the target in force at that cycle, limit-drop the retime
+        a change of limits makes; every sampled cycle is one where the arm moves, sampled
+        evenly (cycles repeat when the motion has fewer than the samples asked for). Only
+        successful replans count. The run itself is not touched.
         """
         cfg = self.config
         if cfg.latency_samples == 0:
@@ -891,17 +892,21 @@ class ClosedLoopSimulation:
             return self._retime_latency(rec, picks, online, references)
         shadow = OnlinePlanner(cfg.spec, self.planner, self.online_config,
                                self.planning_model)
-        samples, failures = [], 0
-        for k in picks:
-            target = rec.targets[k]
+        samples, failed = [], []
+        attempts = 0
+        # successful replans only (a replan that raises is quick and says nothing about
+        # the latency of a new reference); up to three passes over the sampled states
+        while len(samples) < cfg.latency_samples and attempts < 3 * cfg.latency_samples:
+            k = picks[attempts % picks.size]
+            attempts += 1
             latency, ok = shadow.plan_latency(rec.q_cmd[k], rec.qd_cmd[k], rec.qdd_cmd[k],
-                                              target, cfg.replan_mode)
-            samples.append(latency)
-            failures += 0 if ok else 1
+                                              rec.targets[k], cfg.replan_mode)
+            (samples if ok else failed).append(latency)
         label = "planner" if cfg.replan_mode is ReplanMode.PLANNER else "critical reference"
-        return LatencyStats.of(samples, f"{len(picks)} replans ({label}: {self.planner.name}"
-                                        f" -> new reference + filter) from commanded states "
-                                        f"of the run; {failures} raised")
+        return LatencyStats.of(samples, f"successful replans ({label}: {self.planner.name} "
+                                        f"-> new reference + filter) from commanded states "
+                                        f"of the run; {len(failed)} of {attempts} attempts "
+                                        "raised and are not counted")
 
     def _retime_latency(self, rec: _Record, picks: np.ndarray, online: OnlinePlanner,
                         references: list) -> LatencyStats:
