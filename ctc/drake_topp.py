@@ -70,7 +70,7 @@ from ctc.timelaw import (
     stated_path,
     unenforced_limits,
 )
-from ur5e import UR5eModel, load_model
+from ur5e import ModelCache, UR5eModel
 
 PLANNER = PlannerKind.DRAKE.value
 MAX_REPORTED_CONSTRAINTS = 20
@@ -496,19 +496,14 @@ class DrakeToppPlanner(Planner):
         self.config = config or DrakeToppConfig()
         if not isinstance(self.config, DrakeToppConfig):
             raise SpecError("must be a DrakeToppConfig", key="config", value=config)
-        self._models: dict[float, UR5eModel] = {}
-
-    def _model(self, payload_kg: float) -> UR5eModel:
-        if payload_kg not in self._models:
-            self._models[payload_kg] = load_model(payload_kg)
-        return self._models[payload_kg]
+        self._models = ModelCache()
 
     def _solve(self, problem: PlanningProblem) -> PlanOutput:
         spec = problem.spec
         path, path_label = stated_path(problem)
         sdot_start, sdot_end = boundary_path_speeds(path, problem)
         grid = path_grid(path, self.config.grid_intervals)
-        model = self._model(spec.payload_kg) if spec.torque_max_Nm is not None else None
+        model = self._models.get(spec.payload_kg) if spec.torque_max_Nm is not None else None
         data = evaluate_path_data(path, grid, spec, model, sdot_start, sdot_end,
                                   self.config.interior_points_per_interval,
                                   self.config.limit_margin_rel)
@@ -603,16 +598,11 @@ class DrakeToppraPlanner(Planner):
         self.config = config or DrakeToppraConfig()
         if not isinstance(self.config, DrakeToppraConfig):
             raise SpecError("must be a DrakeToppraConfig", key="config", value=config)
-        self._models: dict[float, UR5eModel] = {}
+        self._models = ModelCache()
 
     @property
     def name(self) -> str:
         return "drake-toppra"
-
-    def _model(self, payload_kg: float) -> UR5eModel:
-        if payload_kg not in self._models:
-            self._models[payload_kg] = load_model(payload_kg)
-        return self._models[payload_kg]
 
     def _solve(self, problem: PlanningProblem) -> PlanOutput:
         from pydrake.multibody.optimization import Toppra, ToppraDiscretization
@@ -625,7 +615,7 @@ class DrakeToppraPlanner(Planner):
                 if v is None]
         sdot_start, sdot_end = (v or 0.0 for v in boundary_path_speeds(path, problem))
         grid = path_grid(path, self.config.grid_intervals)
-        model = self._model(spec.payload_kg)
+        model = self._models.get(spec.payload_kg)
         scheme = (ToppraDiscretization.kInterpolation
                   if self.config.discretization is DrakeToppraDiscretization.INTERPOLATION
                   else ToppraDiscretization.kCollocation)

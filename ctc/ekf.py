@@ -31,9 +31,11 @@ class EkfConfig:
     process_std: float = 0.02
     measurement_std: float = 0.5
     sigma_margin: float = 3.0
+    innovation_gate: float = 3.0
 
     def __post_init__(self) -> None:
-        for name in ("initial_std", "process_std", "measurement_std", "sigma_margin"):
+        for name in ("initial_std", "process_std", "measurement_std", "sigma_margin",
+                     "innovation_gate"):
             value = getattr(self, name)
             if not np.isfinite(value) or value < 0.0:
                 raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
@@ -67,6 +69,7 @@ class AccelerationLimitEstimator:
         self._filter.Q = np.eye(n) * self.config.process_std ** 2
         self._filter.R = np.eye(n) * self.config.measurement_std ** 2
         self.updates = 0
+        self.jumps = 0
 
     def observe(self, available_acceleration_rad_s2: np.ndarray,
                 velocity_rad_s: np.ndarray) -> LimitEstimate:
@@ -85,9 +88,29 @@ class AccelerationLimitEstimator:
             return np.eye(n)
 
         self._filter.predict()
+        self._inflate_on_jump(z - hx(self._filter.x))
         self._filter.update(z, jacobian, hx)
         self.updates += 1
         return self.estimate()
+
+    def _inflate_on_jump(self, innovation: np.ndarray) -> None:
+        """Open the covariance where an innovation is too large to be noise.
+
+        A limit that jumps (a payload picked up) shows as an innovation far outside its
+        expected spread sqrt(P + R); there the random-walk model is wrong, so the joint's
+        variance is raised to the squared innovation and the next update follows the jump
+        at once instead of over many cycles (an innovation-gated adaptive filter).
+        """
+        gate = self.config.innovation_gate
+        if gate <= 0.0:
+            return
+        P, R = self._filter.P, self._filter.R
+        spread = np.sqrt(np.diag(P) + np.diag(R))
+        jumped = np.abs(innovation) > gate * spread
+        if np.any(jumped):
+            idx = np.flatnonzero(jumped)
+            P[idx, idx] = np.maximum(P[idx, idx], innovation[idx] ** 2)
+            self.jumps += 1
 
     def estimate(self) -> LimitEstimate:
         """Current mean and standard deviation of the rated limits."""

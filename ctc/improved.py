@@ -63,7 +63,7 @@ from ctc.smoothing import (
 from ctc.spec import ConstraintSpec
 from ctc.traditional import heuristic_velocities, static_limits
 from ctc.trajectory import JointTrajectory, concatenate
-from ur5e.model import UR5eModel, load_model
+from ur5e.model import ModelCache, UR5eModel
 
 
 class ReferenceObjective(Enum):
@@ -190,16 +190,14 @@ class ImprovedCtcPlanner(Planner):
 
     def __init__(self, config: ImprovedCtcConfig | None = None) -> None:
         self.config = config or ImprovedCtcConfig()
-        self._models: dict[float, UR5eModel] = {}
+        self._models = ModelCache()
 
     # -- public steps (also used by the online loop) ------------------------------------
     def model_for(self, spec: ConstraintSpec) -> UR5eModel | None:
         """The arm with the spec's payload, built once per payload (None without torque)."""
         if spec.torque_max_Nm is None:
             return None
-        if spec.payload_kg not in self._models:
-            self._models[spec.payload_kg] = load_model(spec.payload_kg)
-        return self._models[spec.payload_kg]
+        return self._models.get(spec.payload_kg)
 
     def search_reference(self, task: ReferenceTask, spec: ConstraintSpec) -> ReferenceSearch:
         """QPSO over segment durations and interior waypoint velocities (Eq. 12-13).

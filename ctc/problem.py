@@ -112,7 +112,8 @@ class PlanningProblem:
                     joint=j, value=float(v[j]), limit=float(a[j]))
             stop = q0[j] + np.sign(v[j]) * v[j] ** 2 / (2.0 * a[j])
             lo, hi = self.spec.position_min_rad[j], self.spec.position_max_rad[j]
-            if stop < lo or stop > hi:
+            tol = self.spec.tolerance.position_rad
+            if stop < lo - tol or stop > hi + tol:
                 limit = lo if stop < lo else hi
                 raise ProblemError(
                     f"joint {j + 1} moving at {v[j]:.6g} rad/s cannot stop before its limit "

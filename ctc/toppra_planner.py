@@ -46,7 +46,7 @@ from ctc.timelaw import (
     time_law_from_sdot,
     unenforced_limits,
 )
-from ur5e import UR5eModel, load_model
+from ur5e import ModelCache, UR5eModel
 
 PLANNER = PlannerKind.TOPPRA.value
 # Relative step inside toppra's controllable/reachable set for a free end speed (b = sdot^2).
@@ -311,19 +311,14 @@ class ToppraPlanner(Planner):
         self.config = config or ToppraConfig()
         if not isinstance(self.config, ToppraConfig):
             raise SpecError("must be a ToppraConfig", key="config", value=config)
-        self._models: dict[float, UR5eModel] = {}
-
-    def _model(self, payload_kg: float) -> UR5eModel:
-        if payload_kg not in self._models:
-            self._models[payload_kg] = load_model(payload_kg)
-        return self._models[payload_kg]
+        self._models = ModelCache()
 
     def _solve(self, problem: PlanningProblem) -> PlanOutput:
         spec = problem.spec
         path, path_label = stated_path(problem)
         sdot_start, sdot_end = boundary_path_speeds(path, problem)
         grid = path_grid(path, self.config.grid_intervals)
-        model = self._model(spec.payload_kg) if spec.torque_max_Nm is not None else None
+        model = self._models.get(spec.payload_kg) if spec.torque_max_Nm is not None else None
         try:
             law, details = solve_with_derating(path, grid, spec, model, sdot_start, sdot_end,
                                                self.config)

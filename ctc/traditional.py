@@ -33,7 +33,7 @@ from ctc.planner import Planner, PlannerKind, PlanningError, PlanOutput, PlanSta
 from ctc.problem import PlanningProblem
 from ctc.spec import ConstraintSpec
 from ctc.trajectory import JointTrajectory
-from ur5e.model import load_model
+from ur5e.model import ModelCache, UR5eModel
 
 SCAN_POINTS = 200
 SCAN_SPAN = 1e3
@@ -46,6 +46,7 @@ class TraditionalCtcConfig:
     """Fixed-point iterations between durations and waypoint velocities, and checks."""
 
     max_velocity_iterations: int = 20
+    patience_iterations: int = 5
     duration_tolerance_s: float = 1e-9
     torque_check_rate_hz: float = 2000.0
 
@@ -212,6 +213,8 @@ def plan_durations(q: np.ndarray, v_start: np.ndarray, v_end: np.ndarray,
         history.append(total)
         if best is None or total < best[0]:
             best = (total, durations, velocities)
+        elif len(history) - 1 - history.index(best[0]) >= config.patience_iterations:
+            break  # the heuristic oscillates; no better iterate for a while
         if previous is not None and np.max(np.abs(durations - previous)) \
                 <= config.duration_tolerance_s:
             break
@@ -229,6 +232,7 @@ class TraditionalCtcPlanner(Planner):
 
     def __init__(self, config: TraditionalCtcConfig | None = None) -> None:
         self.config = config or TraditionalCtcConfig()
+        self._models = ModelCache()
 
     def _solve(self, problem: PlanningProblem) -> PlanOutput:
         q, merged = problem.distinct_waypoints()
@@ -242,43 +246,51 @@ class TraditionalCtcPlanner(Planner):
         times = np.concatenate([[0.0], np.cumsum(durations)])
         trajectory = JointTrajectory.from_cubic_hermite(times, q, velocities,
                                                         problem.spec.joint_names)
-        trajectory, torque_scale = self._slow_for_torque(trajectory, problem)
-        report = check_trajectory(trajectory, problem.spec, self._model(problem),
-                                  self.config.torque_check_rate_hz)
-        if not report.ok:
+        trajectory, torque_scale, torque_after = self._slow_for_torque(trajectory, problem)
+        report = check_trajectory(trajectory, problem.spec)  # kinematic limits, exactly
+        if not report.ok or torque_after > 1.0 + 1e-9:
             worst = report.worst()
+            name, ratio = (worst.name, worst.ratio) if not report.ok else ("torque", torque_after)
             raise PlanningError(
-                f"the planned trajectory breaks the {worst.name} limit (ratio "
-                f"{worst.ratio:.6f} on joint {worst.joint + 1} at t = {worst.time_s:.4f} s)",
+                f"the planned trajectory breaks the {name} limit (ratio {ratio:.6f})",
                 planner=self.name, status=PlanStatus.LIMITS_VIOLATED,
-                details={"worst_limit": worst.name, "ratio": worst.ratio})
+                details={"worst_limit": name, "ratio": ratio})
+        utilisation = {r.name: r.ratio for r in report.ratios}
+        if torque_after is not None:
+            utilisation["torque_critical_scale"] = torque_after
         details = {
             "segment_durations_s": durations.tolist(),
             "waypoint_velocities_rad_s": velocities.tolist(),
             "static_acceleration_rad_s2": limits.acceleration_rad_s2.tolist(),
             "torque_time_scale": torque_scale,
-            "utilisation": {r.name: r.ratio for r in report.ratios},
+            "utilisation": utilisation,
             **figures,
         }
         return PlanOutput(trajectory, details, tuple(notes))
 
-    def _model(self, problem: PlanningProblem):
+    def _model(self, problem: PlanningProblem) -> UR5eModel | None:
+        """The arm with the spec's payload, built once per payload (None without torque)."""
         if problem.spec.torque_max_Nm is None:
             return None
-        return load_model(problem.spec.payload_kg)
+        return self._models.get(problem.spec.payload_kg)
 
     def _slow_for_torque(self, trajectory: JointTrajectory, problem: PlanningProblem,
-                         ) -> tuple[JointTrajectory, float]:
-        """Slow uniformly to the torque critical scale when the kinematic plan exceeds it."""
+                         ) -> tuple[JointTrajectory, float, float | None]:
+        """Slow uniformly to the torque critical scale when the kinematic plan exceeds it.
+
+        Returns the trajectory, the slow-down applied and the torque critical scale after it
+        (a uniform time scale divides the critical scale exactly; None without torque).
+        """
         model = self._model(problem)
         if model is None:
-            return trajectory, 1.0
+            return trajectory, 1.0, None
         scale = critical_time_scales(trajectory, problem.spec, model,
                                      self.config.torque_check_rate_hz)["torque"]
         if not np.isfinite(scale):
             raise PlanningError("gravity alone exceeds a torque limit on the path",
                                 planner=self.name, status=PlanStatus.INFEASIBLE)
         if scale <= 1.0:
-            return trajectory, 1.0
-        return trajectory.time_scaled(scale), scale
+            return trajectory, 1.0, scale
+        applied = scale * (1.0 + 1e-9)
+        return trajectory.time_scaled(applied), applied, scale / applied
 

@@ -6,6 +6,7 @@ This package knows nothing of planning; ``ctc`` and ``verification`` build on it
 from ur5e.errors import InverseKinematicsError, JointVectorError, ModelError, ToolkitError
 from ur5e.model import (
     TOOL_FRAME_NAME,
+    ModelCache,
     UR5eHandles,
     UR5eModel,
     add_ur5e,
@@ -40,6 +41,7 @@ __all__ = [
     "InverseKinematicsError",
     "JointVectorError",
     "LinkInertial",
+    "ModelCache",
     "ModelError",
     "ToolkitError",
     "UR5eHandles",

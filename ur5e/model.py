@@ -395,6 +395,7 @@ def load_model(
 __all__ = [
     "MODEL_INSTANCE_NAME",
     "TOOL_FRAME_NAME",
+    "ModelCache",
     "UR5eHandles",
     "UR5eModel",
     "add_ur5e",
@@ -402,3 +403,16 @@ __all__ = [
     "dh_transform",
     "load_model",
 ]
+
+
+class ModelCache:
+    """UR5e models by payload, each built once (building a plant takes tens of ms)."""
+
+    def __init__(self) -> None:
+        self._models: dict[float, UR5eModel] = {}
+
+    def get(self, payload_kg: float) -> UR5eModel:
+        """The model with a point payload of ``payload_kg`` at the flange."""
+        if payload_kg not in self._models:
+            self._models[payload_kg] = load_model(payload_kg)
+        return self._models[payload_kg]

@@ -82,7 +82,7 @@ def test_torque_bound_plan_is_slowed_to_the_torque_limit():
     problem = PlanningProblem(TABLE1, builtin_spec("payload5"))
     result = TraditionalCtcPlanner().plan(problem)
     assert result.details["torque_time_scale"] > 1.0
-    assert result.details["utilisation"]["torque"] == pytest.approx(1.0, abs=1e-6)
+    assert result.details["utilisation"]["torque_critical_scale"] == pytest.approx(1.0, abs=1e-6)
     assert verify(result.trajectory, problem.spec).passed
 
 
