@@ -248,7 +248,7 @@ class TraditionalCtcPlanner(Planner):
                                                         problem.spec.joint_names)
         trajectory, torque_scale, torque_after = self._slow_for_torque(trajectory, problem)
         report = check_trajectory(trajectory, problem.spec)  # kinematic limits, exactly
-        if not report.ok or torque_after > 1.0 + 1e-9:
+        if not report.ok or (torque_after is not None and torque_after > 1.0 + 1e-9):
             worst = report.worst()
             name, ratio = (worst.name, worst.ratio) if not report.ok else ("torque", torque_after)
             raise PlanningError(

@@ -109,3 +109,13 @@ def test_two_waypoints_plan_one_segment():
     result = TraditionalCtcPlanner().plan(problem)
     assert result.trajectory.num_segments == 1
     assert verify(result.trajectory, problem.spec, require_rest=True).passed
+
+
+def test_spec_without_torque_limits_plans_kinematically():
+    """A spec with no torque limits plans (no dynamics needed) and keeps its limits."""
+    from dataclasses import replace
+
+    spec = replace(builtin_spec("table2"), torque_max_Nm=None)
+    result = TraditionalCtcPlanner().plan(PlanningProblem(TABLE1, spec))
+    assert result.details["torque_time_scale"] == 1.0
+    assert verify(result.trajectory, spec, waypoints=TABLE1).passed
