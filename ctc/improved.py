@@ -496,7 +496,14 @@ class ImprovedCtcPlanner(Planner):
                                                     self.config.torque_utilisation,
                                                     retimed.time_scale)
             scales["torque"] = at_grid
-            busy = _busy_windows(grid_times, self.config.torque_dense_from)
+            # The averaging window smears the raw law's torque over w: a grid point whose
+            # raw (unsmoothed) torque is near the limit makes its neighbourhood, widened by
+            # w, a place to sample, even where the smoothed law is below it at that point.
+            raw = raw_grid_torque_scale(retimed.grid, retimed.rows, spec,
+                                        self.config.torque_utilisation)
+            busy = _busy_windows((grid_times[0], np.maximum(grid_times[1], raw)),
+                                 self.config.torque_dense_from,
+                                 retimed.window_s * retimed.time_scale)
             if busy is not None:
                 knots = trajectory.breaks_s
                 samples = np.union1d(knots, 0.5 * (knots[1:] + knots[:-1]))
@@ -563,9 +570,20 @@ def grid_torque_scale(law: TimeLaw, rows: PathRows, spec: ConstraintSpec,
     return float(np.max(per_point)), (t * time_scale, per_point)
 
 
-def _busy_windows(grid: tuple[np.ndarray, np.ndarray], threshold: float):
-    """A mask function for times within one grid interval of a grid point whose torque
-    scale is >= sqrt(threshold) (torque >= ``threshold`` of its limit); None if no point is.
+def raw_grid_torque_scale(grid: TimeLawGrid, rows: PathRows, spec: ConstraintSpec,
+                          utilisation: float) -> np.ndarray:
+    """Per grid point (N+1,), the torque critical scale of the raw (unsmoothed) law."""
+    n = spec.num_joints
+    sdd = np.append(grid.sdd, grid.sdd[-1])
+    m, c, g = rows.alpha[:, n:2 * n], rows.beta[:, n:2 * n], rows.torque_gravity
+    tau = m * sdd[:, None] + c * grid.b[:, None] + g
+    return np.max(torque_scale(tau, g, spec.torque_max_Nm * utilisation), axis=1)
+
+
+def _busy_windows(grid: tuple[np.ndarray, np.ndarray], threshold: float, widen_s: float):
+    """A mask function for times within one grid interval (plus ``widen_s``) of a grid
+    point whose torque scale is >= sqrt(threshold) (torque >= ``threshold`` of its limit);
+    None if no point is.
 
     Torque is exact at grid points; between them it deviates by the grid's discretisation
     error (a few percent at most), so only near points close to the limit is it sampled.
@@ -574,8 +592,8 @@ def _busy_windows(grid: tuple[np.ndarray, np.ndarray], threshold: float):
     hot = np.flatnonzero(scale >= np.sqrt(threshold))
     if hot.size == 0:
         return None
-    lo = t[np.maximum(hot - 1, 0)]
-    hi = t[np.minimum(hot + 1, t.size - 1)]
+    lo = t[np.maximum(hot - 1, 0)] - widen_s
+    hi = t[np.minimum(hot + 1, t.size - 1)] + widen_s
 
     def mask(samples: np.ndarray) -> np.ndarray:
         inside = np.zeros(samples.shape, dtype=bool)
