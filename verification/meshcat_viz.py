@@ -11,7 +11,10 @@ A Meshcat is always passed in by the caller; :func:`make_local_meshcat` is there
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -231,3 +234,15 @@ def write_animation_html(path: str | Path, meshcat: Meshcat, trajectory: JointTr
     html, recording = animation_html(meshcat, trajectory, settings)
     write_text_atomic(path, html)
     return recording
+
+
+@contextlib.contextmanager
+def quiet_drake_log() -> Iterator[None]:
+    """Hide Drake's "Meshcat listening at ..." line: the server is only a means to export."""
+    logger = logging.getLogger("drake")
+    level = logger.level
+    logger.setLevel(logging.WARNING)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)

@@ -2,22 +2,18 @@
 
 from __future__ import annotations
 
-from ctc.trajectory import JointTrajectory
-from verification.checks.base import (
-    Check,
-    CheckContext,
-    CheckMethod,
-    CheckResult,
-    bound_results,
-)
-from verification.checks.extrema import piecewise_extrema
-from verification.checks.sampled import sampled_method, sampled_peaks
-from verification.derivatives import SampledKinematics
+from collections.abc import Mapping
+from types import MappingProxyType
+from typing import ClassVar
 
-UNIT = "rad/s^3"
+import numpy as np
+
+from ctc.spec import ConstraintSpec
+from verification.checks.base import CheckContext
+from verification.checks.bounded import DerivativeBoundCheck
 
 
-class JerkCheck(Check):
+class JerkCheck(DerivativeBoundCheck):
     """Each joint's |jerk| within each segment stays within ``jerk_max``.
 
     A jump of acceleration at a break is an unbounded jerk; the continuity check
@@ -25,26 +21,21 @@ class JerkCheck(Check):
     """
 
     name = "jerk"
+    order = 3
+    unit = "rad/s^3"
+    samples_attribute = "jerk_rad_s3"
+    exact_details: ClassVar[Mapping[str, str]] = MappingProxyType(
+        {"scope": "within segments; jumps of acceleration at breaks are the "
+                  "acceleration_jump check"})
 
     def skip_reason(self, context: CheckContext) -> str | None:
         if context.spec.jerk_max_rad_s3 is None:
             return "spec sets no jerk_max"
         return None
 
-    def check_exact(self, trajectory: JointTrajectory,
-                    context: CheckContext) -> list[CheckResult]:
-        ext = piecewise_extrema(trajectory.derivative_coefficients(3), trajectory.breaks_s)
-        values, times = ext.signed_peak()
-        spec = context.spec
-        return bound_results(self.name, context, values, times, spec.jerk_max_rad_s3,
-                             spec.tolerance.jerk_rad_s3, CheckMethod.EXACT, UNIT,
-                             {"scope": "within segments; jumps of acceleration at breaks "
-                                       "are the acceleration_jump check"})
+    def limit(self, spec: ConstraintSpec) -> np.ndarray:
+        assert spec.jerk_max_rad_s3 is not None  # skip_reason runs first
+        return spec.jerk_max_rad_s3
 
-    def check_sampled(self, samples: SampledKinematics,
-                      context: CheckContext) -> list[CheckResult]:
-        values, times = sampled_peaks(samples.jerk_rad_s3, samples.time_s)
-        spec = context.spec
-        method, details = sampled_method(samples, "jerk")
-        return bound_results(self.name, context, values, times, spec.jerk_max_rad_s3,
-                             spec.tolerance.jerk_rad_s3, method, UNIT, details)
+    def tolerance(self, spec: ConstraintSpec) -> float:
+        return spec.tolerance.jerk_rad_s3

@@ -7,9 +7,6 @@ browser and plays with no server and no network.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import logging
-from collections.abc import Iterator
 from pathlib import Path
 
 HELP = "animate the UR5e along a trajectory into one self-contained Meshcat HTML file"
@@ -35,6 +32,7 @@ def run(args: argparse.Namespace) -> int:
     from verification.meshcat_viz import (
         AnimationSettings,
         make_local_meshcat,
+        quiet_drake_log,
         write_animation_html,
     )
 
@@ -48,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
     trajectory = JointTrajectory.load_json(source)
     settings = AnimationSettings(frames_per_second=args.fps, payload_kg=args.payload,
                                  show_tool_path=not args.no_tool_path)
-    with _quiet_drake_log():
+    with quiet_drake_log():
         meshcat = make_local_meshcat()
         recording = write_animation_html(out, meshcat, trajectory, settings)
     size_mb = out.stat().st_size / 1e6
@@ -57,13 +55,3 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-@contextlib.contextmanager
-def _quiet_drake_log() -> Iterator[None]:
-    """Hide Drake's "Meshcat listening at ..." line: the server is only a means to export."""
-    logger = logging.getLogger("drake")
-    level = logger.level
-    logger.setLevel(logging.WARNING)
-    try:
-        yield
-    finally:
-        logger.setLevel(level)

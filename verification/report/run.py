@@ -9,10 +9,8 @@ A failure before the writing leaves ``out_dir`` as it was.
 
 from __future__ import annotations
 
-import contextlib
-import logging
 import os
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -178,16 +176,6 @@ def make_figures(runs: tuple[ScenarioRun, ...],
     return out
 
 
-@contextlib.contextmanager
-def _quiet_drake_log() -> Iterator[None]:
-    """Hide Drake's "Meshcat listening at ..." line: the server is only a means to export."""
-    logger = logging.getLogger("drake")
-    level = logger.level
-    logger.setLevel(logging.WARNING)
-    try:
-        yield
-    finally:
-        logger.setLevel(level)
 
 
 def record_animations(settings: ReportSettings, runs: tuple[ScenarioRun, ...], progress: Progress,
@@ -201,11 +189,12 @@ def record_animations(settings: ReportSettings, runs: tuple[ScenarioRun, ...], p
         AnimationSettings,
         animation_html,
         make_local_meshcat,
+        quiet_drake_log,
     )
 
     out: dict[tuple[str, str], tuple[str, str]] = {}
     problems = []
-    with _quiet_drake_log():
+    with quiet_drake_log():
         meshcat = make_local_meshcat()  # one for every export: creating one is slow
         for run in runs:
             anim_settings = AnimationSettings(frames_per_second=settings.animation_fps,
