@@ -444,11 +444,23 @@ def _tangent_points(b: np.ndarray, floor_rel: float) -> np.ndarray:
     return np.maximum(b, floor)
 
 
+def _exact_ends(law: TimeLaw, data: ToppPathData) -> TimeLaw:
+    """The law with fixed end speeds set exactly: an interior-point solver meets the
+    equality b = sdot^2 only to its tolerance (b ~ 1e-14 at rest is a speed of 1e-7)."""
+    b = law.sdot_sq.copy()
+    if data.sdot_start is not None:
+        b[0] = data.sdot_start**2
+    if data.sdot_end is not None:
+        b[-1] = data.sdot_end**2
+    return TimeLaw(law.grid_s, b)
+
+
 def solve_topp(data: ToppPathData, config: DrakeToppConfig
                ) -> tuple[TimeLaw, dict[str, object]]:
     """The time-optimal law over ``data``, with the Eq. 9 linearisation loop when derated."""
     prog, variables = build_topp_program(data)
     law, info = solve_topp_program(prog, variables, data.grid_s, config.solver)
+    law = _exact_ends(law, data)
     details: dict[str, object] = {"solves": 1, **info,
                                   "program_constraints": len(variables.constraint_names)}
     if not data.has_derating:
@@ -461,6 +473,7 @@ def solve_topp(data: ToppPathData, config: DrakeToppConfig
         tangent = _tangent_points(law.sdot_sq, config.derating_floor_rel)
         prog, variables = build_topp_program(data, tangent)
         law, info = solve_topp_program(prog, variables, data.grid_s, config.solver)
+        law = _exact_ends(law, data)
         history.append(law.duration_s)
         if len(history) > 2 and abs(history[-1] - history[-2]) \
                 <= config.derating_tolerance * history[-1]:
