@@ -63,6 +63,7 @@ from ctc.spec import ConstraintSpec
 from ctc.timelaw import (
     TimeLaw,
     baseline_notes,
+    baseline_setup,
     boundary_path_speeds,
     compose,
     explain_infeasible,
@@ -513,10 +514,9 @@ class DrakeToppPlanner(Planner):
 
     def _solve(self, problem: PlanningProblem) -> PlanOutput:
         spec = problem.spec
-        path, path_label = stated_path(problem)
-        sdot_start, sdot_end = boundary_path_speeds(path, problem)
-        grid = path_grid(path, self.config.grid_intervals)
-        model = self._models.get(spec.payload_kg) if spec.torque_max_Nm is not None else None
+        setup = baseline_setup(problem, self.config.grid_intervals, self._models)
+        path, path_label, grid, model = setup.path, setup.path_label, setup.grid_s, setup.model
+        sdot_start, sdot_end = setup.sdot_start, setup.sdot_end
         data = evaluate_path_data(path, grid, spec, model, sdot_start, sdot_end,
                                   self.config.interior_points_per_interval,
                                   self.config.limit_margin_rel)

@@ -29,7 +29,7 @@ from ctc.planner import PlanningError
 from ctc.problem import PlanningProblem
 from ctc.spec import ConstraintSpec
 from ctc.trajectory import JointTrajectory
-from ur5e import UR5eModel
+from ur5e import ModelCache, UR5eModel
 
 # A path break this close (relative to the interval) to a grid point is taken as the grid
 # point itself: splitting there would make a sub-segment of ~1e-16 s.
@@ -344,3 +344,27 @@ def explain_infeasible(error: PlanningError, path: JointPath, grid_s: np.ndarray
     message = str(error).split(": ", 1)[-1]
     return PlanningError(message + text, planner=error.planner, status=error.status,
                          details={**error.details, "holding_torque_excess": excess})
+
+
+@dataclass(frozen=True)
+class BaselineSetup:
+    """What a path-following baseline needs for one problem: path, grid, speeds, model."""
+
+    path: JointPath
+    path_label: str
+    sdot_start: float | None
+    sdot_end: float | None
+    grid_s: np.ndarray
+    model: UR5eModel | None
+
+
+def baseline_setup(problem: PlanningProblem, grid_intervals: int,
+                   models: ModelCache) -> BaselineSetup:
+    """The stated path (or the spline through the waypoints), its grid, the boundary path
+    speeds and the arm model with the spec's payload (None without torque limits)."""
+    path, label = stated_path(problem)
+    sdot_start, sdot_end = boundary_path_speeds(path, problem)
+    spec = problem.spec
+    model = models.get(spec.payload_kg) if spec.torque_max_Nm is not None else None
+    return BaselineSetup(path, label, sdot_start, sdot_end, path_grid(path, grid_intervals),
+                         model)

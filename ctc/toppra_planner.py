@@ -38,11 +38,9 @@ from ctc.spec import ConstraintSpec
 from ctc.timelaw import (
     TimeLaw,
     baseline_notes,
-    boundary_path_speeds,
+    baseline_setup,
     compose,
     explain_infeasible,
-    path_grid,
-    stated_path,
     time_law_from_sdot,
     unenforced_limits,
 )
@@ -315,10 +313,9 @@ class ToppraPlanner(Planner):
 
     def _solve(self, problem: PlanningProblem) -> PlanOutput:
         spec = problem.spec
-        path, path_label = stated_path(problem)
-        sdot_start, sdot_end = boundary_path_speeds(path, problem)
-        grid = path_grid(path, self.config.grid_intervals)
-        model = self._models.get(spec.payload_kg) if spec.torque_max_Nm is not None else None
+        setup = baseline_setup(problem, self.config.grid_intervals, self._models)
+        path, path_label, grid, model = setup.path, setup.path_label, setup.grid_s, setup.model
+        sdot_start, sdot_end = setup.sdot_start, setup.sdot_end
         try:
             law, details = solve_with_derating(path, grid, spec, model, sdot_start, sdot_end,
                                                self.config)

@@ -5,23 +5,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from verification.commands._common import non_negative_float, positive_int
+from verification.commands._common import non_negative_float, non_negative_int, positive_int
 
 HELP = "run the online planner in closed loop with a Drake simulation of the UR5e"
 ORDER = 40
 PLANNERS = ("traditional", "improved", "drake", "toppra")
 SCENARIOS = ("table1", "target-change", "limit-drop")
-
-
-def non_negative_int(text: str) -> int:
-    """argparse type: an integer >= 0."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {value}")
-    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
