@@ -63,9 +63,11 @@ from ctc.spec import ConstraintSpec
 from ctc.timelaw import (
     TimeLaw,
     baseline_notes,
+    baseline_output,
     baseline_setup,
     boundary_path_speeds,
     compose,
+    explain_baseline_failure,
     explain_infeasible,
     path_grid,
     stated_path,
@@ -513,31 +515,23 @@ class DrakeToppPlanner(Planner):
         self._models = ModelCache()
 
     def _solve(self, problem: PlanningProblem) -> PlanOutput:
-        spec = problem.spec
         setup = baseline_setup(problem, self.config.grid_intervals, self._models)
-        path, path_label, grid, model = setup.path, setup.path_label, setup.grid_s, setup.model
-        sdot_start, sdot_end = setup.sdot_start, setup.sdot_end
-        data = evaluate_path_data(path, grid, spec, model, sdot_start, sdot_end,
+        data = evaluate_path_data(setup.path, setup.grid_s, problem.spec, setup.model,
+                                  setup.sdot_start, setup.sdot_end,
                                   self.config.interior_points_per_interval,
                                   self.config.limit_margin_rel)
         try:
             law, details = solve_topp(data, self.config)
         except PlanningError as exc:
-            raise explain_infeasible(exc, path, grid, spec, model) from exc
-        trajectory = compose(path, law, spec.joint_names,
-                             {"path": path_label, "grid_intervals": law.num_intervals})
-        details.update(
-            path=path_label, grid_intervals=law.num_intervals,
-            constraint_points=("both ends of every grid interval"
-                               + (f" and {self.config.interior_points_per_interval} interior "
-                                  "points" if self.config.interior_points_per_interval
-                                  else "") + "; not imposed between them"),
-            limit_margin_rel=self.config.limit_margin_rel,
-            sdot_start=sdot_start, sdot_end=sdot_end, sdot_start_used=float(law.sdot[0]),
-            sdot_end_used=float(law.sdot[-1]), duration_s=law.duration_s,
-            unenforced_limits=unenforced_limits(spec),
-        )
-        return PlanOutput(trajectory, details, baseline_notes(problem), path)
+            raise explain_baseline_failure(exc, problem, setup) from exc
+        interior = self.config.interior_points_per_interval
+        details.update(limit_margin_rel=self.config.limit_margin_rel,
+                       sdot_start_used=float(law.sdot[0]), sdot_end_used=float(law.sdot[-1]))
+        return baseline_output(
+            problem, setup, law, details,
+            "both ends of every grid interval"
+            + (f" and {interior} interior points" if interior else "")
+            + "; not imposed between them")
 
 
 # -- Drake's own TOPP-RA, as an extra row ---------------------------------------------------

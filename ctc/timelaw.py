@@ -25,7 +25,7 @@ import numpy as np
 
 from ctc.errors import ProblemError, TrajectoryError
 from ctc.path import JointPath, spline_path
-from ctc.planner import PlanningError
+from ctc.planner import PlanningError, PlanOutput
 from ctc.problem import PlanningProblem
 from ctc.spec import ConstraintSpec
 from ctc.trajectory import JointTrajectory
@@ -368,3 +368,23 @@ def baseline_setup(problem: PlanningProblem, grid_intervals: int,
     model = models.get(spec.payload_kg) if spec.torque_max_Nm is not None else None
     return BaselineSetup(path, label, sdot_start, sdot_end, path_grid(path, grid_intervals),
                          model)
+
+
+def baseline_output(problem: PlanningProblem, setup: BaselineSetup, law: TimeLaw,
+                    details: dict[str, object], constraint_points: str) -> PlanOutput:
+    """The law composed along the setup's path into the shared trajectory, with the details
+    every path-following baseline reports (path, grid, boundary speeds, what it leaves out)."""
+    spec = problem.spec
+    trajectory = compose(setup.path, law, spec.joint_names,
+                         {"path": setup.path_label, "grid_intervals": law.num_intervals})
+    details.update(path=setup.path_label, grid_intervals=law.num_intervals,
+                   constraint_points=constraint_points, sdot_start=setup.sdot_start,
+                   sdot_end=setup.sdot_end, duration_s=law.duration_s,
+                   unenforced_limits=unenforced_limits(spec))
+    return PlanOutput(trajectory, details, baseline_notes(problem), setup.path)
+
+
+def explain_baseline_failure(error: PlanningError, problem: PlanningProblem,
+                             setup: BaselineSetup) -> PlanningError:
+    """:func:`explain_infeasible` on the setup's path, grid and model."""
+    return explain_infeasible(error, setup.path, setup.grid_s, problem.spec, setup.model)

@@ -37,12 +37,10 @@ from ctc.problem import PlanningProblem
 from ctc.spec import ConstraintSpec
 from ctc.timelaw import (
     TimeLaw,
-    baseline_notes,
+    baseline_output,
     baseline_setup,
-    compose,
-    explain_infeasible,
+    explain_baseline_failure,
     time_law_from_sdot,
-    unenforced_limits,
 )
 from ur5e import ModelCache, UR5eModel
 
@@ -312,25 +310,16 @@ class ToppraPlanner(Planner):
         self._models = ModelCache()
 
     def _solve(self, problem: PlanningProblem) -> PlanOutput:
-        spec = problem.spec
         setup = baseline_setup(problem, self.config.grid_intervals, self._models)
-        path, path_label, grid, model = setup.path, setup.path_label, setup.grid_s, setup.model
-        sdot_start, sdot_end = setup.sdot_start, setup.sdot_end
         try:
-            law, details = solve_with_derating(path, grid, spec, model, sdot_start, sdot_end,
+            law, details = solve_with_derating(setup.path, setup.grid_s, problem.spec,
+                                               setup.model, setup.sdot_start, setup.sdot_end,
                                                self.config)
         except PlanningError as exc:
-            raise explain_infeasible(exc, path, grid, spec, model) from exc
-        trajectory = compose(path, law, spec.joint_names,
-                             {"path": path_label, "grid_intervals": law.num_intervals})
-        details.update(
-            path=path_label, grid_intervals=law.num_intervals,
-            discretization=self.config.discretization.value,
-            constraint_points=("both ends of every grid interval"
-                               if self.config.discretization
-                               is ToppraDiscretization.INTERPOLATION
-                               else "start of every grid interval")
-            + "; not imposed between grid points",
-            sdot_start=sdot_start, sdot_end=sdot_end, duration_s=law.duration_s,
-            unenforced_limits=unenforced_limits(spec))
-        return PlanOutput(trajectory, details, baseline_notes(problem), path)
+            raise explain_baseline_failure(exc, problem, setup) from exc
+        details.update(discretization=self.config.discretization.value)
+        interpolated = self.config.discretization is ToppraDiscretization.INTERPOLATION
+        return baseline_output(
+            problem, setup, law, details,
+            ("both ends of every grid interval" if interpolated
+             else "start of every grid interval") + "; not imposed between grid points")
