@@ -38,3 +38,49 @@ def table1_quintic() -> JointTrajectory:
     q = TABLE1.positions_rad
     zero = np.zeros_like(q)
     return JointTrajectory.from_quintic_hermite(np.array([0.0, 0.4, 0.8, 1.2]), q, zero, zero)
+
+
+# s^3 (1 - s)^3 scaled to 1 at s = 1/2: q, qd and qdd vanish at both ends of its segment
+_BUMP_POWERS = np.array([0.0, 0.0, 0.0, 64.0, -192.0, 192.0, -64.0])
+# d^2/ds^2 of that bump at s = 1/2 (its acceleration peak)
+BUMP_CENTRE_CURVATURE = -24.0
+
+
+def bump_trajectory(rest_rad: np.ndarray, bumps: list[tuple[float, float, int, float]],
+                    end_s: float) -> JointTrajectory:
+    """At rest at ``rest_rad`` (6,) except inside each bump segment.
+
+    ``bumps`` lists (start [s], width [s], joint, amplitude [rad]), sorted and disjoint: on
+    its own segment joint ``joint`` follows ``rest + amplitude 64 s^3 (1 - s)^3`` with
+    ``s = (t - start) / width`` (degree 6), so position, velocity and acceleration equal the
+    rest state at both ends and the motion happens only inside the segment.
+    """
+    breaks, pieces = [0.0], []
+    rest = np.asarray(rest_rad, dtype=float)
+
+    def still() -> np.ndarray:
+        c = np.zeros((7, rest.size))
+        c[0] = rest
+        return c
+
+    for start, width, joint, amplitude in bumps:
+        if start > breaks[-1]:
+            breaks.append(start)
+            pieces.append(still())
+        c = still()
+        c[:, joint] += amplitude * _BUMP_POWERS / width ** np.arange(7)
+        breaks.append(start + width)
+        pieces.append(c)
+    if end_s > breaks[-1]:
+        breaks.append(end_s)
+        pieces.append(still())
+    return JointTrajectory(np.array(breaks), np.array(pieces))
+
+
+def bump_amplitude(model, rest_rad: np.ndarray, joint: int, width_s: float,
+                   torque_Nm: float) -> float:
+    """The amplitude [rad] whose bump puts ``torque_Nm`` on ``joint`` at the bump's centre,
+    from the rest state's gravity torque and mass-matrix diagonal (velocity there is 0)."""
+    gravity = model.gravity_torque(rest_rad)[joint]
+    inertia = model.mass_matrix(rest_rad)[joint, joint]
+    return (torque_Nm - gravity) * width_s**2 / (inertia * BUMP_CENTRE_CURVATURE)
