@@ -29,7 +29,7 @@ class CheckMethod(Enum):
     """How a check found its worst point."""
 
     EXACT = "exact"
-    SAMPLED_REFINED = "sampled+refined"
+    CERTIFIED = "certified"
     SAMPLED = "sampled"
     ESTIMATED_DERIVATIVES = "estimated"
     INTERPOLATED = "interpolated"
@@ -42,8 +42,8 @@ class CheckMethod(Enum):
 _METHOD_DESCRIPTIONS = MappingProxyType({
     CheckMethod.EXACT: "exact: polynomial extrema from segment ends and real roots of the "
                        "next derivative",
-    CheckMethod.SAMPLED_REFINED: "dense sampling (every break included), worst points "
-                                 "refined locally",
+    CheckMethod.CERTIFIED: "certified: every instant proven by adaptive subdivision with a "
+                           "rigorous curvature bound between samples, worst point refined",
     CheckMethod.SAMPLED: "at the sample instants only (recorded or exact values); nothing "
                          "is known between samples",
     CheckMethod.ESTIMATED_DERIVATIVES: "at the sample instants, from derivatives estimated "

@@ -25,7 +25,7 @@ def test_torque_worst_matches_inverse_dynamics_and_dense_sampling(seed, model_ca
     tau = model.inverse_dynamics_batch(traj.position(t), traj.velocity(t),
                                        traj.acceleration(t))
     for r in results:
-        assert r.method is CheckMethod.SAMPLED_REFINED
+        assert r.method is CheckMethod.CERTIFIED
         direct = model.inverse_dynamics(traj.position(r.time_s), traj.velocity(r.time_s),
                                         traj.acceleration(r.time_s))[r.joint]
         at_break = np.any(np.isclose(traj.breaks_s, r.time_s, atol=0.0, rtol=0.0))

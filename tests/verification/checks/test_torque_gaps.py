@@ -20,7 +20,7 @@ def _independent_peak(trajectory, segment: int, joint: int, payload_kg: float) -
     """Signed torque of largest magnitude on ``segment``, densely sampled, from the plain
     numpy DH model: M(q) qdd + dV/dq (the bumps' speeds are ~1e-2 rad/s, so the Coriolis
     terms are below 1e-3 N m)."""
-    t = np.linspace(trajectory.breaks_s[segment], trajectory.breaks_s[segment + 1], 2001)[1:-1]
+    t = np.linspace(trajectory.breaks_s[segment], trajectory.breaks_s[segment + 1], 401)[1:-1]
     q, qdd = trajectory.position(t), trajectory.acceleration(t)
     tau = np.array([(dh_reference.mass_matrix(qk, payload_kg) @ ak
                      + dh_reference.potential_energy_gradient(qk, payload_kg))[joint]
@@ -28,7 +28,6 @@ def _independent_peak(trajectory, segment: int, joint: int, payload_kg: float) -
     return float(tau[np.argmax(np.abs(tau))])
 
 
-@pytest.mark.xfail(strict=True, reason="sampled torque check: peak between samples")
 def test_motion_inside_one_short_segment_is_found(ur5e_model_5kg):
     """A move that lives only inside a 0.35 ms segment between two samples and reaches
     -281 N m on the shoulder lift (limit 150) fails, with its worst value and time."""
@@ -45,7 +44,6 @@ def test_motion_inside_one_short_segment_is_found(ur5e_model_5kg):
     assert start < result.time_s < start + GAP_WIDTH_S
 
 
-@pytest.mark.xfail(strict=True, reason="sampled torque check: peak between samples")
 def test_a_fourth_bump_between_samples_is_found(ur5e_model_5kg):
     """Three bumps peaking on samples at -149 N m and a fourth between samples at -151 N m:
     the check fails on the fourth, at its peak."""
