@@ -64,11 +64,11 @@ def _links() -> tuple[_Link, ...]:
     out = []
     for row, inertial in zip(DH_TABLE, LINK_INERTIALS):
         ca, sa = _snap(math.cos(row.alpha_rad)), _snap(math.sin(row.alpha_rad))
-        inertia = inertial.inertia_matrix()
-        out.append(_Link(ca, sa, (row.a_m, _snap(row.d_m * sa) if sa else 0.0,
-                                  row.d_m * ca),
-                         tuple(float(x) for x in inertial.p_LCm_m), inertial.mass_kg,
-                         tuple(tuple(float(x) for x in r) for r in inertia)))
+        tensor = inertial.inertia_matrix()
+        sx, sy, sz = (float(x) for x in inertial.p_LCm_m)
+        out.append(_Link(ca, sa, (row.a_m, row.d_m * sa, row.d_m * ca), (sx, sy, sz),
+                         inertial.mass_kg,
+                         tuple((float(r[0]), float(r[1]), float(r[2])) for r in tensor)))
     return tuple(out)
 
 

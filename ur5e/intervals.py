@@ -40,7 +40,7 @@ def _up(x: np.ndarray, steps: int = 1) -> np.ndarray:
 class Interval:
     """Closed intervals ``[lo, hi]`` elementwise (arrays of one shape)."""
 
-    __slots__ = ("lo", "hi")
+    __slots__ = ("hi", "lo")
 
     def __init__(self, lo: np.ndarray, hi: np.ndarray) -> None:
         self.lo = lo
@@ -131,7 +131,7 @@ Scalar = Union["Jet", float]
 class Jet:
     """``(f, f', f'')`` over a time interval, each part an :class:`Interval` enclosure."""
 
-    __slots__ = ("f", "d1", "d2")
+    __slots__ = ("d1", "d2", "f")
 
     def __init__(self, f: Interval, d1: Interval, d2: Interval) -> None:
         self.f = f
