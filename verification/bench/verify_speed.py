@@ -1,6 +1,7 @@
 """Verification speed: the suite timed on 10,000 samples x 6 joints and on an exact
 trajectory of 1,000 quintic segments (in memory and from its files), with the kinematic
-checks, and the torque check for comparison."""
+checks, and the torque check for comparison, also on the improved CTC's Table 1 plans
+under table2 and payload5 (where the certified torque check works closest to the limit)."""
 
 from __future__ import annotations
 
@@ -11,9 +12,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ctc.core.problem import PlanningProblem
 from ctc.core.samples import TrajectorySamples
 from ctc.core.spec import ConstraintSpec, builtin_spec
 from ctc.core.trajectory import JointTrajectory
+from ctc.core.waypoints import TABLE1
+from ctc.planners.base import PlannerKind
 from verification.bench.session import BenchSession
 from verification.bench.timing import TimingStats, time_calls
 from verification.checks.base import Check
@@ -25,6 +29,8 @@ from verification.suite import VerificationReport, verify
 VERIFY_SPEED_SPEC = "table2-derated"
 VERIFY_SPEED_JERK_RAD_S3 = 1000.0
 VERIFY_SPEED_DURATION_S = 20.0
+# the specs of the Table 1 plans whose torque check is timed
+TABLE1_TORQUE_SPECS = ("table2", "payload5")
 
 # What a case verifies: made (or read from its file) inside the timed call.
 Subject = Callable[[], JointTrajectory | TrajectorySamples]
@@ -127,7 +133,25 @@ def verification_speed(session: BenchSession) -> tuple[VerifySpeedCase, ...]:
                                         config.verify_repeats)
             cases.append(VerifySpeedCase(label, "torque", timing, report.passed, size, unit,
                                          _failed_checks(report)))
+    cases.extend(_table1_torque_cases(session))
     return tuple(cases)
+
+
+def _table1_torque_cases(session: BenchSession) -> list[VerifySpeedCase]:
+    """The torque check timed on the improved CTC's Table 1 plan under each of
+    :data:`TABLE1_TORQUE_SPECS` (planned once, outside the timing)."""
+    cases = []
+    for name in TABLE1_TORQUE_SPECS:
+        spec = builtin_spec(name)
+        planner = session.planners[PlannerKind.IMPROVED.value]
+        plan = planner.plan(PlanningProblem(TABLE1, spec)).trajectory
+        timing, report = time_calls(_torque_call(lambda p=plan: p, spec,
+                                                 session.model(spec.payload_kg)),
+                                    session.config.verify_repeats)
+        cases.append(VerifySpeedCase(f"Table 1 improved plan under {name}", "torque", timing,
+                                     report.passed, plan.num_segments, "segments",
+                                     _failed_checks(report)))
+    return cases
 
 
 __all__ = [
