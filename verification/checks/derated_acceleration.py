@@ -6,7 +6,10 @@ vanish (where it has kinks that are minima, never maxima). Where it is smooth,
 ``g_i' = 0`` means ``sign(qdd_i) jerk_i = -k_i (d/dt ||qd||^2) / (2 ||qd||)``; squared, a
 polynomial condition ``R_i = 4 jerk_i^2 ||qd||^2 - k_i^2 (d/dt ||qd||^2)^2 = 0``. The real
 roots of R_i (a superset: squaring adds the other sign's branch) with the roots of qdd_i
-and the segment ends hold every maximum of g_i, so the check is exact.
+and the segment ends hold every maximum of g_i. Computed roots of R_i can be inaccurate
+where it has a multiple root (qdd_i and the speed stationary together), so the worst point
+found is then certified (:mod:`verification.checks.derated_certificate`): a second-order
+bound over sub-intervals proves every instant within a_i,0 or finds the violation.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from verification.checks.base import (
     CheckResult,
     relative_margin,
 )
+from verification.checks.derated_certificate import DemandRecord, certify_demand
 from verification.checks.extrema import (
     as_rows,
     derivative_rows,
@@ -39,6 +43,11 @@ from verification.inputs.derivatives import SampledKinematics
 UNIT = "rad/s^2"
 # where the demand is evaluated first, for a lower bound on its maximum
 PROBE_POINTS = np.linspace(0.0, 1.0, 9)
+# how close the certified bound must come to the worst demand found, relative to a_i,0,
+# once a violation is found; and the subdivision work allowed before an error
+DEMAND_GAP_REL = 1e-6
+MAX_INTERVALS_PER_SEGMENT = 2000
+MIN_INTERVALS = 200_000
 
 
 class DeratedAccelerationCheck(Check):
@@ -58,8 +67,17 @@ class DeratedAccelerationCheck(Check):
 
     def check_exact(self, trajectory: JointTrajectory,
                     context: CheckContext) -> list[CheckResult]:
-        times, acc, speed = exact_worst_points(trajectory, context.spec.velocity_derating_per_s)
-        return _results(context, acc, speed, times, CheckMethod.EXACT, {})
+        spec = context.spec
+        k = spec.velocity_derating_per_s
+        times, acc, speed = exact_worst_points(trajectory, k)
+        record = DemandRecord(np.abs(acc) + k * speed, times, acc, speed)
+        a0 = spec.acceleration_max_rad_s2
+        allowed = np.array([lim + spec.tolerance.slack(spec.tolerance.acceleration_rad_s2, lim)
+                            for lim in a0])
+        budget = max(MIN_INTERVALS, MAX_INTERVALS_PER_SEGMENT * trajectory.num_segments)
+        used = certify_demand(trajectory, k, allowed, DEMAND_GAP_REL * a0, record, budget)
+        return _results(context, record.acceleration, record.speed, record.time_s,
+                        CheckMethod.CERTIFIED, {"intervals": used})
 
     def check_sampled(self, samples: SampledKinematics,
                       context: CheckContext) -> list[CheckResult]:

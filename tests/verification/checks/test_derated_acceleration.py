@@ -8,7 +8,14 @@ import pytest
 from ctc.core.spec import load_spec
 from ctc.core.trajectory import JointTrajectory
 from tests.helpers.check_context import context
-from tests.helpers.trajectories import STILL_RAD, dense, random_trajectory
+from tests.helpers.trajectories import (
+    BUMP_CENTRE_CURVATURE,
+    STILL_RAD,
+    bump_trajectory,
+    dense,
+    random_trajectory,
+)
+from verification.checks.base import CheckMethod
 from verification.checks.derated_acceleration import DeratedAccelerationCheck
 
 SEEDS = range(12)
@@ -51,3 +58,20 @@ def test_derated_limit_fails_where_the_static_one_passes():
     assert not r.passed
     assert r.time_s == pytest.approx(0.5)
     assert r.limit == pytest.approx(6.28 - 0.2 * 6.0)
+
+
+@pytest.mark.parametrize("excess", [1.01, 1.000005])
+def test_a_violation_inside_a_segment_between_samples_is_found(excess):
+    """Eq. 9 on a move that lives only inside a 0.35 ms segment between two 2 kHz samples,
+    turning at rest at its peak of 1.01 (and 1.000005) a_i,0, where the stationarity
+    condition has a fourfold root: the check fails there and reports the peak."""
+    spec = load_spec("table2-derated")
+    joint, width = 2, 0.35e-3
+    peak = excess * spec.acceleration_max_rad_s2[joint]
+    amplitude = peak * width**2 / abs(BUMP_CENTRE_CURVATURE)
+    traj = bump_trajectory(STILL_RAD, [(0.0101, width, joint, amplitude)], 0.02)
+    result = DeratedAccelerationCheck().run(context(spec, trajectory=traj))[joint]
+    assert not result.passed
+    assert 0.0101 < result.time_s < 0.0101 + width
+    assert result.method is CheckMethod.CERTIFIED
+    assert result.details["demand_rad_s2"] == pytest.approx(peak, rel=1e-9)
