@@ -8,6 +8,7 @@ from __future__ import annotations
 import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -137,6 +138,10 @@ def verification_speed(session: BenchSession) -> tuple[VerifySpeedCase, ...]:
     return tuple(cases)
 
 
+def _same(trajectory: JointTrajectory) -> JointTrajectory:
+    return trajectory
+
+
 def _table1_torque_cases(session: BenchSession) -> list[VerifySpeedCase]:
     """The torque check timed on the improved CTC's Table 1 plan under each of
     :data:`TABLE1_TORQUE_SPECS` (planned once, outside the timing)."""
@@ -145,8 +150,8 @@ def _table1_torque_cases(session: BenchSession) -> list[VerifySpeedCase]:
         spec = builtin_spec(name)
         planner = session.planners[PlannerKind.IMPROVED.value]
         plan = planner.plan(PlanningProblem(TABLE1, spec)).trajectory
-        timing, report = time_calls(_torque_call(lambda p=plan: p, spec,
-                                                 session.model(spec.payload_kg)),
+        subject: Subject = partial(_same, plan)
+        timing, report = time_calls(_torque_call(subject, spec, session.model(spec.payload_kg)),
                                     session.config.verify_repeats)
         cases.append(VerifySpeedCase(f"Table 1 improved plan under {name}", "torque", timing,
                                      report.passed, plan.num_segments, "segments",
