@@ -69,7 +69,9 @@ def demand_bounds(trajectory: JointTrajectory, k_per_s: np.ndarray, seg: np.ndar
                   a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(K, n) upper bounds of the Eq. 9 demand over ``[a, b]`` of segment ``seg`` (local
     times [s]), and (K, n) the demand at the midpoints (attained values)."""
-    m, r = 0.5 * (a + b), (0.5 * (b - a))[:, None]
+    m = 0.5 * (a + b)
+    # the radius from the rounded midpoint to both ends, so [m - r, m + r] covers [a, b]
+    r = (np.maximum(b - m, m - a) * (1.0 + 1e-12))[:, None]
     d, err = local_derivatives(trajectory, seg, m, max(trajectory.degree + 1, 4))
     speed_remainder = np.linalg.norm(_remainder(d, err, 1, r), axis=1)[:, None]
     acc_remainder = _remainder(d, err, 2, r)

@@ -17,6 +17,11 @@ Taylor expansion at the midpoint, so the enclosure is rigorous). The bound is se
 in h: near a maximum that touches the limit an interval of width ~ sqrt(8 slack / |f''|)
 is proven.
 
+What the proof rests on: IEEE-754 arithmetic (the enclosures are rounded outward, Horner
+evaluations carry a bound on their rounding); Drake's end values, exact up to its own
+rounding (~1e-13 N m, far below the 1e-6 N m tolerance); and the interval model computing
+the same dynamics as the Drake plant, which the tests hold to 1e-9 N m at random states.
+
 An interval is finished for joint i when its bound W on |tau_i| is within ``gap`` of the
 largest |tau_i| attained at any sample so far and either ``W <= limit + slack`` (proven)
 or a sample already breaks the limit (a violation; the bound then says how far the worst
@@ -102,7 +107,8 @@ def derivative_enclosures(trajectory: JointTrajectory, seg: np.ndarray, a: np.nd
     ``p^(o)(t)`` lies within ``p^(o)(m) +- sum_{k>=1} |p^(o+k)(m)| r^k / k!``.
     """
     m = 0.5 * (a + b)
-    r = (0.5 * (b - a))[:, None]
+    # the radius from the rounded midpoint to both ends, so [m - r, m + r] covers [a, b]
+    r = (np.maximum(b - m, m - a) * (1.0 + 1e-12))[:, None]
     orders = trajectory.degree + 1
     d, err = local_derivatives(trajectory, seg, m, max(orders, JET_ORDERS))
     out = []
@@ -110,7 +116,7 @@ def derivative_enclosures(trajectory: JointTrajectory, seg: np.ndarray, a: np.nd
         radius = err[o].copy()
         for k in range(1, d.shape[0] - o):
             radius += (np.abs(d[o + k]) + err[o + k]) * r**k / math.factorial(k)
-        out.append(Interval.around(d[o], radius * (1.0 + 1e-12)))
+        out.append(Interval.around(d[o], radius))
     return out
 
 
