@@ -67,7 +67,7 @@ class TorqueCertificate:
 
 
 @dataclass
-class _Intervals:
+class Subintervals:
     """Active sub-intervals: segment index, local ends [s] and the torques there (K, n)."""
 
     seg: np.ndarray
@@ -76,8 +76,8 @@ class _Intervals:
     tau_a: np.ndarray
     tau_b: np.ndarray
 
-    def take(self, keep: np.ndarray) -> _Intervals:
-        return _Intervals(self.seg[keep], self.a[keep], self.b[keep], self.tau_a[keep],
+    def take(self, keep: np.ndarray) -> Subintervals:
+        return Subintervals(self.seg[keep], self.a[keep], self.b[keep], self.tau_a[keep],
                           self.tau_b[keep])
 
 
@@ -120,7 +120,7 @@ def derivative_enclosures(trajectory: JointTrajectory, seg: np.ndarray, a: np.nd
     return out
 
 
-def curvature_enclosure(trajectory: JointTrajectory, ivs: _Intervals, payload_kg: float,
+def curvature_enclosure(trajectory: JointTrajectory, ivs: Subintervals, payload_kg: float,
                         payload_p_TP_m: tuple[float, float, float],
                         ) -> tuple[np.ndarray, np.ndarray]:
     """(K, n) lower and upper bounds of d^2 tau / dt^2 over each interval [N m/s^2]."""
@@ -194,7 +194,7 @@ def certify_torque(trajectory: JointTrajectory, model, allowed_Nm: np.ndarray,
     seg = np.arange(M)
     h = np.diff(trajectory.breaks_s)
     zeros = np.zeros(M)
-    ivs = _Intervals(seg, zeros, h.copy(), _torques(trajectory, model, seg, zeros),
+    ivs = Subintervals(seg, zeros, h.copy(), _torques(trajectory, model, seg, zeros),
                      _torques(trajectory, model, seg, h))
     attained = _Attained(n)
     breaks = trajectory.breaks_s
@@ -226,8 +226,8 @@ def certify_torque(trajectory: JointTrajectory, model, allowed_Nm: np.ndarray,
                              attained.magnitude), processed, samples, depth)
 
 
-def _halve(trajectory: JointTrajectory, model, ivs: _Intervals,
-           attained: _Attained) -> _Intervals:
+def _halve(trajectory: JointTrajectory, model, ivs: Subintervals,
+           attained: _Attained) -> Subintervals:
     """Each interval split at its midpoint (one new torque sample each)."""
     if ivs.seg.size == 0:
         return ivs
@@ -241,7 +241,7 @@ def _halve(trajectory: JointTrajectory, model, ivs: _Intervals,
             name="torque", value=float(trajectory.breaks_s[ivs.seg[k]] + ivs.a[k]))
     tau_m = _torques(trajectory, model, ivs.seg, mid)
     attained.offer(tau_m, trajectory.breaks_s[ivs.seg] + mid)
-    return _Intervals(np.concatenate([ivs.seg, ivs.seg]), np.concatenate([ivs.a, mid]),
+    return Subintervals(np.concatenate([ivs.seg, ivs.seg]), np.concatenate([ivs.a, mid]),
                       np.concatenate([mid, ivs.b]), np.vstack([ivs.tau_a, tau_m]),
                       np.vstack([tau_m, ivs.tau_b]))
 
@@ -282,7 +282,7 @@ def _segment_torque(trajectory: JointTrajectory, model, seg: int):
     return torque_at
 
 
-def _over_budget(trajectory: JointTrajectory, ivs: _Intervals, bound_w: np.ndarray,
+def _over_budget(trajectory: JointTrajectory, ivs: Subintervals, bound_w: np.ndarray,
                  allowed_Nm: np.ndarray, max_intervals: int) -> None:
     k, i = np.unravel_index(int(np.argmax(bound_w - allowed_Nm)), bound_w.shape)
     t = float(trajectory.breaks_s[ivs.seg[k]] + ivs.a[k])

@@ -14,7 +14,7 @@ from tests.helpers.check_context import context
 from tests.helpers.trajectories import STILL_RAD, random_trajectory
 from verification.checks.torque import TorqueCheck
 from verification.checks.torque_certificate import (
-    _Intervals,
+    Subintervals,
     certify_torque,
     curvature_enclosure,
     derivative_enclosures,
@@ -70,7 +70,7 @@ def test_curvature_and_envelope_never_below_the_dense_torque(seed, ur5e_model_5k
     model = ur5e_model_5kg
     ends_a = np.array([_dense_local(traj, model, s, x, x, 1)[1][0] for s, x in zip(seg, a)])
     ends_b = np.array([_dense_local(traj, model, s, x, x, 1)[1][0] for s, x in zip(seg, b)])
-    ivs = _Intervals(seg, a, b, ends_a, ends_b)
+    ivs = Subintervals(seg, a, b, ends_a, ends_b)
     c_lo, c_hi = curvature_enclosure(traj, ivs, 5.0, (0.0, 0.0, 0.0))
     upper, lower = envelope(ends_a, ends_b, b - a, c_lo, c_hi)
     for k in range(seg.size):
