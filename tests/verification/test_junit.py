@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -29,3 +31,29 @@ def test_junit_has_one_testcase_per_result_and_marks_failures():
     assert suite.get("failures") == "1" and root.get("failures") == "1"
     names = {c.get("name") for c in cases}
     assert "position[shoulder_pan_joint]" in names and "jerk" in names
+
+
+@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
+def test_control_characters_in_a_spec_name_give_parseable_xml(tmp_path, capsys):
+    """A spec named with control characters (TOML escapes) still gives JUnit XML that
+    parses, the characters escaped or removed as XML 1.0 allows."""
+    import json
+    import xml.etree.ElementTree as ET
+
+    from ctc.core.spec import builtin_spec
+    from tests.helpers.cli import run_ctc
+    from tests.verification.cli.test_guard import still_json_dict
+
+    spec_text = builtin_spec("table2").to_toml()
+    spec_text = "\n".join(line for line in spec_text.splitlines()
+                          if not line.startswith("name ="))
+    spec = tmp_path / "s.toml"
+    spec.write_text('name = "bad\\u0001name\\u001b[31m"\n' + spec_text + "\n")
+    traj = tmp_path / "t.json"
+    traj.write_text(json.dumps(still_json_dict()))
+    junit = tmp_path / "out.xml"
+    code, _, err = run_ctc("verify", str(traj), "--spec", str(spec), "--junit", str(junit),
+                           capsys=capsys)
+    assert code == 0, err
+    root = ET.parse(junit).getroot()
+    assert "badname" in ET.tostring(root, encoding="unicode").replace("[31m", "")
