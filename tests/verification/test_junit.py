@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import pytest
-
 import xml.etree.ElementTree as ET
 
 import numpy as np
+import pytest
 
 from ctc.core.spec import load_spec
 from ctc.core.trajectory import JointTrajectory

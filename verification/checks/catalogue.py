@@ -4,6 +4,11 @@ from __future__ import annotations
 
 from verification.checks.acceleration import AccelerationCheck
 from verification.checks.base import Check
+from verification.checks.consistency import (
+    AccelerationConsistencyCheck,
+    VelocityConsistencyCheck,
+    VelocityFromPositionCheck,
+)
 from verification.checks.continuity import ContinuityCheck
 from verification.checks.derated_acceleration import DeratedAccelerationCheck
 from verification.checks.jerk import JerkCheck
@@ -16,5 +21,7 @@ from verification.checks.waypoints import WaypointCheck
 
 def default_checks() -> tuple[Check, ...]:
     """Every check, in the order reports list them."""
-    return (PositionCheck(), VelocityCheck(), AccelerationCheck(), DeratedAccelerationCheck(),
-            JerkCheck(), TorqueCheck(), RestCheck(), ContinuityCheck(), WaypointCheck())
+    return (PositionCheck(), VelocityCheck(), VelocityFromPositionCheck(), AccelerationCheck(),
+            DeratedAccelerationCheck(), JerkCheck(), TorqueCheck(), RestCheck(),
+            ContinuityCheck(), VelocityConsistencyCheck(), AccelerationConsistencyCheck(),
+            WaypointCheck())

@@ -4,8 +4,6 @@ the positions themselves imply against the limit."""
 
 from __future__ import annotations
 
-import pytest
-
 import numpy as np
 
 from ctc.core.samples import RECORDED, TrajectorySamples
@@ -22,7 +20,6 @@ def _failed_checks(report) -> set[str]:
     return {r.check for r in report.violations}
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_positions_at_twice_speed_with_the_old_velocity_column_fail():
     """Positions replayed at twice the speed with the original qd/qdd columns fail the
     velocity consistency check, naming the joint, the time and the size of the mismatch."""
@@ -40,7 +37,6 @@ def test_positions_at_twice_speed_with_the_old_velocity_column_fail():
     assert "velocity_from_position" in _failed_checks(report)
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_a_position_jump_between_rows_fails():
     """A 0.2 rad jump in q between two rows 2 ms apart (qd recorded as smooth) fails."""
     honest = toppra_samples(500.0)
@@ -58,7 +54,6 @@ def test_a_position_jump_between_rows_fails():
     assert "velocity_from_position" in _failed_checks(report)
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_acceleration_column_inconsistent_with_velocity_fails():
     """A qdd column scaled by 3 disagrees with the change of qd: acceleration_consistency
     fails naming the joint."""
@@ -70,7 +65,6 @@ def test_acceleration_column_inconsistent_with_velocity_fails():
     assert "acceleration_consistency" in _failed_checks(report)
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_honest_toppra_samples_are_consistent():
     """toppra's plan sampled at 500 Hz with its exact derivatives passes every consistency
     check."""
@@ -80,7 +74,6 @@ def test_honest_toppra_samples_are_consistent():
         assert results and all(r.passed for r in results), results
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_honest_rtde_log_is_consistent_for_both_signals(tmp_path):
     """A realistic RTDE log (target, and the measured signal with encoder noise) passes the
     consistency checks; the tolerance comes from the log's own sampling and noise."""
@@ -95,7 +88,6 @@ def test_honest_rtde_log_is_consistent_for_both_signals(tmp_path):
         assert all(r.passed for r in checked), (signal, checked)
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_consistency_tolerance_is_stated():
     """Each consistency result states its tolerance rule and the noise it allowed for."""
     report = verify(toppra_samples(500.0), TABLE2)
@@ -104,7 +96,6 @@ def test_consistency_tolerance_is_stated():
     assert result.unit == "rad"
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_estimated_velocities_get_no_consistency_check():
     """Without a recorded qd column there is nothing to compare: the check is skipped."""
     report = verify(toppra_samples(500.0, derivatives=False), TABLE2)

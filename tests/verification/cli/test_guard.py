@@ -139,7 +139,7 @@ def test_seed_beyond_64_bits_is_exit_2(capsys):
 @pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_plan_rate_1e308_is_exit_2_before_planning(tmp_path, capsys):
     """``plan --rate 1e308`` is refused as a usage error (one line, exit 2)."""
-    code, out, err = run_ctc("plan", "--planner", "traditional", "--out",
+    code, _, err = run_ctc("plan", "--planner", "traditional", "--out",
                              str(tmp_path / "p.csv"), "--rate", "1e308", capsys=capsys)
     assert_one_line(code, err, 2, "--rate")
     assert not (tmp_path / "p.csv").exists()

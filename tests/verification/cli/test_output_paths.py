@@ -3,9 +3,9 @@ through a link) is refused before anything is written, leaving the file as it wa
 
 from __future__ import annotations
 
-import pytest
-
 import json
+
+import pytest
 
 from ctc.core.waypoints import TABLE1
 from tests.helpers.cli import run_ctc
