@@ -6,6 +6,7 @@ the margin and the time; checks that did not apply become skipped testcases.
 
 from __future__ import annotations
 
+import re
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 
@@ -13,6 +14,23 @@ from verification.checks.base import CheckResult
 from verification.suite import VerificationReport
 
 SUITE_NAME = "ctc verify"
+# What XML 1.0 cannot hold (its Char production): C0 controls but tab, newline and carriage
+# return, lone surrogates (a file name that is not UTF-8), U+FFFE and U+FFFF.
+_NOT_XML_CHAR = re.compile("[^\t\n\r\u0020-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def xml_safe(text: str) -> str:
+    """``text`` with every character XML 1.0 cannot hold written as its escape
+    (``\\x01``, ``\\udcff``), so the document parses and the name stays recognisable."""
+    return _NOT_XML_CHAR.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"),
+                             text)
+
+
+def xml_document(root: ET.Element) -> str:
+    """The XML text of ``root`` with its declaration, every character XML 1.0 allows."""
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + xml_safe(
+        ET.tostring(root, encoding="unicode")) + "\n"
 
 
 def result_message(result: CheckResult) -> str:
@@ -46,9 +64,7 @@ def reports_to_junit_xml(reports: Sequence[tuple[VerificationReport, str, str]])
     root = ET.Element("testsuites", {"name": SUITE_NAME, "tests": str(total),
                                      "failures": str(failures), "errors": "0"})
     root.extend(suites)
-    ET.indent(root)
-    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") \
-        + "\n"
+    return xml_document(root)
 
 
 def _testsuite(report: VerificationReport, source: str, part: str) -> ET.Element:

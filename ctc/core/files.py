@@ -1,11 +1,14 @@
-"""Files: outputs written whole or not at all, CSV rows read with clear errors, JSON values."""
+"""Files: outputs written whole or not at all, text read once with clear errors (``-`` is
+standard input; pipes and FIFOs are read once), CSV rows, JSON values."""
 
 from __future__ import annotations
 
 import csv
 import io
+import json
 import math
 import os
+import sys
 import tempfile
 from collections.abc import Mapping
 from pathlib import Path
@@ -27,36 +30,114 @@ def write_text_atomic(path: str | Path, text: str) -> None:
 
     A reader never sees a half-written file, and a failure leaves any earlier file as it was.
     """
-    write_bytes_atomic(path, text.encode())
+    # a lone surrogate (a name that was not UTF-8) goes back out as the byte it came from
+    write_bytes_atomic(path, text.encode("utf-8", "surrogateescape"))
 
 
 def write_bytes_atomic(path: str | Path, data: bytes) -> None:
-    """Binary form of :func:`write_text_atomic`."""
+    """Binary form of :func:`write_text_atomic`.
+
+    A device or pipe (``/dev/stdout``, a FIFO) cannot be replaced by a rename: it is
+    written directly. Any failure is an :class:`InputFileError` naming the path.
+    """
     target = Path(path)
     directory = target.parent if str(target.parent) else Path(".")
     if not directory.is_dir():
         raise InputFileError("output directory does not exist", path=str(target))
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    if target.exists() and not target.is_file() and not target.is_dir():
+        _write_stream(target, data)
+        return
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    except OSError as exc:
+        raise InputFileError(f"cannot write here ({exc.strerror})", path=str(target)) from exc
     try:
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
         os.chmod(tmp, _umask_mode())  # mkstemp creates 0600; outputs are ordinary files
         os.replace(tmp, target)
+    except OSError as exc:
+        _remove(tmp)
+        raise InputFileError(f"cannot write ({exc.strerror})", path=str(target)) from exc
     except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        _remove(tmp)
         raise
+
+
+def _remove(path: str) -> None:
+    if os.path.exists(path):
+        os.unlink(path)
+
+
+def _write_stream(target: Path, data: bytes) -> None:
+    try:
+        with open(target, "wb") as handle:
+            handle.write(data)
+    except OSError as exc:
+        raise InputFileError(f"cannot write ({exc.strerror})", path=str(target)) from exc
+
+
+STDIN_NAME = "-"
+# A decimal integer longer than this is beyond every float (1.8e308 has 309 digits).
+MAX_INTEGER_DIGITS = 309
+
+
+def read_bytes(path: str | Path) -> bytes:
+    """Every byte of ``path``, read once (``-`` is standard input); errors name the file."""
+    p = str(path)
+    if p == STDIN_NAME:
+        return sys.stdin.buffer.read()
+    try:
+        with open(path, "rb") as handle:  # one open: a pipe or FIFO can be read only once
+            return handle.read()
+    except FileNotFoundError:
+        raise InputFileError("file not found", path=p) from None
+    except IsADirectoryError:
+        raise InputFileError("is a directory, not a file", path=p) from None
+    except OSError as exc:
+        raise InputFileError(f"cannot read ({exc.strerror})", path=p) from exc
+
+
+def decode_text(data: bytes, path: str) -> str:
+    """UTF-8 text of ``data``; a byte that is not UTF-8 names its row."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        row = data.count(b"\n", 0, exc.start) + 1
+        raise InputFileError(f"not UTF-8 text (byte 0x{data[exc.start]:02x} at offset "
+                             f"{exc.start})", path=path, row=row) from None
+
+
+def read_text_file(path: str | Path) -> str:
+    """The UTF-8 text of ``path``, read once (see :func:`read_bytes`)."""
+    return decode_text(read_bytes(path), str(path))
+
+
+def _json_integer(text: str) -> int | float:
+    if len(text.lstrip("-")) > MAX_INTEGER_DIGITS:
+        raise ValueError(f"an integer of {len(text.lstrip('-'))} digits (more than "
+                         f"{MAX_INTEGER_DIGITS}: beyond every float)")
+    return int(text)
+
+
+def parse_json_text(text: str, path: str) -> object:
+    """The JSON value of ``text``; bad syntax, integers beyond every float and nesting
+    deeper than the parser's recursion limit are :class:`InputFileError` naming the file."""
+    try:
+        return json.loads(text, parse_int=_json_integer)
+    except json.JSONDecodeError as exc:
+        raise InputFileError(f"invalid JSON: {exc.msg}", path=path, row=exc.lineno) from None
+    except ValueError as exc:
+        raise InputFileError(f"invalid JSON: {exc}", path=path) from None
+    except RecursionError:
+        raise InputFileError("JSON nested too deep to read (beyond the parser's recursion "
+                             "limit)", path=path) from None
 
 
 def read_csv_rows(path: str | Path) -> list[list[str]]:
     """The non-blank rows of a CSV file; a missing, unreadable or empty file is an error."""
     p = str(path)
-    try:
-        text = Path(path).read_text()
-    except FileNotFoundError:
-        raise InputFileError("file not found", path=p) from None
-    except OSError as exc:
-        raise InputFileError(f"cannot read ({exc.strerror})", path=p) from exc
+    text = read_text_file(path)
     rows = [row for row in csv.reader(io.StringIO(text)) if any(c.strip() for c in row)]
     if not rows:
         raise InputFileError("file is empty", path=p)

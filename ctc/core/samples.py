@@ -7,20 +7,27 @@ derivatives that were not recorded are estimates. :class:`TrajectorySamples` say
 
 from __future__ import annotations
 
+import csv
 import io
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
 import numpy as np
 
-from ctc.core.files import read_csv_rows, write_text_atomic
+from ctc.core.files import read_text_file, write_text_atomic
 from ctc.errors import InputFileError, TrajectoryError
 
 EXACT = "exact"
 RECORDED = "recorded"
 CENTRAL_DIFFERENCE = "estimate: central finite difference of the samples"
+# Beyond this magnitude a sample (time [s], position [rad] or a derivative) is no motion of
+# any arm: it is refused as too large to evaluate, before squares and products in the
+# dynamics overflow.
+MAX_MAGNITUDE = 1e12
+# Lines parsed per block of the fast CSV path: bounds the memory beyond the table itself.
+_CSV_BLOCK_LINES = 65_536
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,6 +59,8 @@ class TrajectorySamples:
             raise TrajectoryError(
                 f"time must increase strictly: sample {bad + 1} at {t[bad + 1]!r} s after "
                 f"{t[bad]!r} s", value=bad + 1)
+        _check_magnitudes("time", t[:, None])
+        _check_magnitudes("position", q)
         names = tuple(self.joint_names) or tuple(f"q{i + 1}" for i in range(q.shape[1]))
         if len(names) != q.shape[1]:
             raise TrajectoryError(f"{len(names)} joint names for {q.shape[1]} joints",
@@ -65,6 +74,7 @@ class TrajectorySamples:
                 if arr.shape != q.shape:
                     raise TrajectoryError(f"{name} must be {q.shape}, got {arr.shape}",
                                           value=arr.shape)
+                _check_magnitudes(name.split("_")[0], arr)
                 object.__setattr__(self, name, _frozen(arr))
         object.__setattr__(self, "joint_names", names)
         object.__setattr__(self, "derivative_sources",
@@ -127,6 +137,16 @@ class TrajectorySamples:
         write_text_atomic(path, self.to_csv_text())
 
 
+def _check_magnitudes(what: str, values: np.ndarray) -> None:
+    """Every value finite and within :data:`MAX_MAGNITUDE`; the error names the sample."""
+    bad = ~(np.abs(values) <= MAX_MAGNITUDE)  # NaN fails the comparison too
+    if np.any(bad):
+        k, j = (int(x[0]) for x in np.nonzero(bad))
+        raise TrajectoryError(f"{what} of sample {k}, joint {j + 1} is {values[k, j]!r}: "
+                              f"not finite or beyond {MAX_MAGNITUDE:g} (too large to "
+                              f"evaluate)", value=float(values[k, j]))
+
+
 def _frozen(arr: np.ndarray) -> np.ndarray:
     arr.flags.writeable = False
     return arr
@@ -180,6 +200,10 @@ def parse_numeric_rows(rows: list[list[str]], header: list[str], path: str,
             if not np.isfinite(value):
                 raise InputFileError(f"value is {cell.strip()} (must be finite)", path=path,
                                      row=first_row + r, column=header[c].strip())
+            if abs(value) > MAX_MAGNITUDE:
+                raise InputFileError(f"value {cell.strip()} is beyond {MAX_MAGNITUDE:g} (too "
+                                     f"large to evaluate)", path=path, row=first_row + r,
+                                     column=header[c].strip())
             table[r, c] = value
     return table
 
@@ -194,19 +218,113 @@ def check_time_column(t: np.ndarray, path: str, first_row: int, column: str) -> 
                              row=first_row + bad, column=column)
 
 
-def read_samples_csv(path: str | Path) -> TrajectorySamples:
-    """Read ``t,q1..qn`` with optional ``qd*``/``qdd*`` columns (s, rad, rad/s, rad/s^2).
+def _header_end(text: str) -> int:
+    """The offset just past the first non-blank line (the header)."""
+    start = 0
+    while True:
+        end = text.find("\n", start)
+        line = text[start:] if end < 0 else text[start:end]
+        if line.strip() or end < 0:
+            return len(text) if end < 0 else end + 1
+        start = end + 1
 
-    Row numbers in errors count the header as row 1.
+
+def _count_rows(text: str, start: int, at_most: int) -> int:
+    """Non-blank lines from ``start``, counted up to ``at_most``."""
+    count = 0
+    while start < len(text) and count < at_most:
+        end = text.find("\n", start)
+        end = len(text) if end < 0 else end
+        count += bool(text[start:end].strip())
+        start = end + 1
+    return count
+
+
+def _line_blocks(text: str, start: int) -> Iterator[list[str]]:
+    """The lines of ``text`` from ``start`` in blocks of about :data:`_CSV_BLOCK_LINES`."""
+    while start < len(text):
+        end = start
+        for _ in range(_CSV_BLOCK_LINES):
+            end = text.find("\n", end) + 1
+            if end == 0:
+                end = len(text)
+                break
+        yield text[start:end].splitlines()
+        start = end
+
+
+def _fast_table(text: str, start: int, width: int) -> np.ndarray | None:
+    """The numeric table below the header by numpy's C parser, or None when any line is
+    not plain numbers of ``width`` columns (the careful path then says where)."""
+    rows = text.count("\n", start) + 1
+    table = np.empty((rows, width))
+    filled = 0
+    try:
+        for lines in _line_blocks(text, start):
+            block = np.loadtxt(lines, delimiter=",", ndmin=2, comments=None, quotechar='"')
+            if block.size == 0:
+                continue
+            if block.shape[1] != width:
+                return None
+            table[filled:filled + block.shape[0]] = block
+            filled += block.shape[0]
+    except ValueError:
+        return None
+    table = table[:filled]
+    if not np.all(np.abs(table) <= MAX_MAGNITUDE):
+        return None
+    return table
+
+
+def _careful_table(text: str, start: int, header: list[str], path: str) -> np.ndarray:
+    """Row by row (blank rows skipped, row numbers counting the header as row 1): the first
+    bad cell or ragged row is an :class:`InputFileError` naming its row and column."""
+    blocks = []
+    pending: list[list[str]] = []
+    row = 2
+    for cells in csv.reader(io.StringIO(text[start:])):
+        if not any(c.strip() for c in cells):
+            continue
+        pending.append(cells)
+        if len(pending) == _CSV_BLOCK_LINES:
+            blocks.append(parse_numeric_rows(pending, header, path, first_row=row))
+            row += len(pending)
+            pending = []
+    if pending:
+        blocks.append(parse_numeric_rows(pending, header, path, first_row=row))
+    return np.vstack(blocks) if blocks else np.empty((0, len(header)))
+
+
+def csv_header(text: str, path: str) -> tuple[list[str], int]:
+    """The header cells of a CSV text and the offset where its rows begin."""
+    if not text.strip():
+        raise InputFileError("file is empty", path=path)
+    start = _header_end(text)
+    return next(csv.reader([text[:start]])), start
+
+
+def csv_body(text: str, start: int, header: list[str], path: str) -> np.ndarray:
+    """The numeric rows of a CSV text below its header; time and memory linear in its size.
+
+    Plain numeric rows take numpy's C parser block by block; anything else (a text cell,
+    a ragged row, NaN, a value beyond :data:`MAX_MAGNITUDE`) the careful path, which names
+    the file, row and column of the first bad cell.
     """
-    p = str(path)
-    rows = read_csv_rows(path)
-    header, body = rows[0], rows[1:]
-    q_cols, qd_cols, qdd_cols = _column_groups(header, p)
-    if len(body) < 2:
-        raise InputFileError(f"need at least two data rows, got {len(body)}", path=p)
-    table = parse_numeric_rows(body, header, p, first_row=2)
-    check_time_column(table[:, 0], p, first_row=2, column="t")
+    table = _fast_table(text, start, len(header))
+    return _careful_table(text, start, header, path) if table is None else table
+
+
+def samples_from_csv_text(text: str, source: str = "<csv>") -> TrajectorySamples:
+    """:func:`read_samples_csv` on text already read (``source`` names it in errors)."""
+    header, start = csv_header(text, source)
+    q_cols, qd_cols, qdd_cols = _column_groups(header, source)
+    rows = _count_rows(text, start, at_most=2)
+    if rows < 2:
+        raise InputFileError(f"need at least two data rows, got {rows}", path=source)
+    table = csv_body(text, start, header, source)
+    if table.shape[0] < 2:
+        raise InputFileError(f"need at least two data rows, got {table.shape[0]}", path=source)
+    check_time_column(table[:, 0], source, first_row=2, column="t")
     sources = {}
     qd = table[:, qd_cols] if qd_cols else None
     qdd = table[:, qdd_cols] if qdd_cols else None
@@ -215,3 +333,12 @@ def read_samples_csv(path: str | Path) -> TrajectorySamples:
     if qdd is not None:
         sources["acceleration"] = RECORDED
     return TrajectorySamples(table[:, 0], table[:, q_cols], qd, qdd, (), sources)
+
+
+def read_samples_csv(path: str | Path) -> TrajectorySamples:
+    """Read ``t,q1..qn`` with optional ``qd*``/``qdd*`` columns (s, rad, rad/s, rad/s^2).
+
+    Row numbers in errors count the header as row 1 (blank rows are skipped). ``-`` is
+    standard input.
+    """
+    return samples_from_csv_text(read_text_file(path), str(path))

@@ -14,6 +14,7 @@ acceleration limit ``a_i,0 - k_i * ||qd||``], ``payload_kg`` [kg, at the flange]
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass, fields, replace
@@ -23,6 +24,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ctc.core.files import read_text_file
 from ctc.errors import InputFileError, SpecError
 from ur5e.parameters import EFFORT_LIMITS_NM, JOINT_NAMES
 
@@ -347,12 +349,44 @@ def _infer_joint_count(data: dict) -> int:
 
 
 def spec_from_toml(text: str, source: str = "<toml>") -> ConstraintSpec:
-    """Parse TOML text; syntax errors become :class:`InputFileError` naming the line."""
+    """Parse TOML text; syntax errors become :class:`InputFileError` naming the line, an
+    integer beyond every float names its key."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputFileError(f"invalid TOML: {exc}", path=source) from exc
+    except ValueError as exc:  # an integer past Python's digit limit for int()
+        row, key = _longest_number_line(text)
+        raise InputFileError(f"a number too long to read ({' '.join(str(exc).split()[:8])})",
+                             path=source, row=row, column=key) from None
+    _refuse_huge_integers(data, source, "")
     return spec_from_mapping(data, default_name=Path(source).stem)
+
+
+def _longest_number_line(text: str) -> tuple[int, str | None]:
+    """The row and key of the line holding the longest run of digits."""
+    lines = text.splitlines() or [""]
+    row = max(range(len(lines)), key=lambda i: max((len(m) for m in re.findall(r"\d+",
+                                                                              lines[i])),
+                                                   default=0))
+    key = lines[row].split("=", 1)[0].strip() if "=" in lines[row] else None
+    return row + 1, key
+
+
+def _refuse_huge_integers(value: object, source: str, key: str) -> None:
+    """Every integer in parsed TOML must fit a float (|x| < 2**1024)."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _refuse_huge_integers(v, source, f"{key}.{k}" if key else str(k))
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            _refuse_huge_integers(v, source, f"{key}[{i}]")
+    elif isinstance(value, int) and not isinstance(value, bool) and abs(value) >= _FLOAT_CAP:
+        raise InputFileError(f"an integer of {len(str(abs(value)))} digits, beyond every "
+                             f"float", path=source, column=key)
+
+
+_FLOAT_CAP = 2**1024
 
 
 class BuiltinSpec(Enum):
@@ -431,10 +465,4 @@ def load_spec(name_or_path: str | Path) -> ConstraintSpec:
     if path.suffix.lower() != ".toml" and not path.exists():
         known = ", ".join(b.value for b in BuiltinSpec)
         raise InputFileError(f"not a built-in spec ({known}) nor a .toml file", path=text)
-    try:
-        content = path.read_text()
-    except FileNotFoundError:
-        raise InputFileError("file not found", path=text) from None
-    except OSError as exc:
-        raise InputFileError(f"cannot read ({exc.strerror})", path=text) from exc
-    return spec_from_toml(content, text)
+    return spec_from_toml(read_text_file(path), text)

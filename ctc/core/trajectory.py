@@ -18,12 +18,15 @@ from types import MappingProxyType
 import numpy as np
 
 from ctc.core import polynomial
-from ctc.core.files import to_jsonable, write_text_atomic
+from ctc.core.files import parse_json_text, read_text_file, to_jsonable, write_text_atomic
 from ctc.core.samples import TrajectorySamples
 from ctc.errors import InputFileError, TrajectoryError
 
 JSON_FORMAT = "ctc.joint_trajectory"
 JSON_VERSION = 1
+# The most samples a trajectory is written as (a 1e8-row CSV is about 20 GB): more is a
+# rate or a duration beyond what any controller or file can use.
+MAX_SAMPLES = 100_000_000
 DOMAIN_EPS_S = 1e-9
 
 
@@ -159,6 +162,10 @@ class JointTrajectory:
                                   value=rate_hz)
         dt = 1.0 / rate_hz
         count = math.floor(self.duration_s / dt + 1e-9)
+        if count + 1 > MAX_SAMPLES:
+            raise TrajectoryError(
+                f"sampling {self.duration_s:g} s at {rate_hz:g} Hz gives {count + 1:.3g} "
+                f"samples, more than {MAX_SAMPLES:.0e}: lower the rate", value=rate_hz)
         times = self.start_time_s + dt * np.arange(count + 1)
         if self.end_time_s - times[-1] > 1e-9:
             times = np.append(times, self.end_time_s)
@@ -240,25 +247,33 @@ class JointTrajectory:
         }
 
     @classmethod
-    def from_json_dict(cls, data: Mapping, source: str = "<json>") -> JointTrajectory:
+    def from_json_dict(cls, data: object, source: str = "<json>") -> JointTrajectory:
         """Read the form written by :meth:`to_json_dict`; errors name the file and key."""
         if not isinstance(data, Mapping):
             raise InputFileError("top level must be a JSON object", path=source)
         if data.get("format") != JSON_FORMAT:
             raise InputFileError(
-                f"'format' must be {JSON_FORMAT!r}, got {data.get('format')!r}", path=source)
+                f"'format' must be {JSON_FORMAT!r}, got {_shown(data.get('format'))}",
+                path=source)
         for key in ("breaks_s", "coefficients"):
             if key not in data:
                 raise InputFileError(f"missing key {key!r}", path=source)
         try:
             breaks = np.array(data["breaks_s"], dtype=float)
             coefficients = np.transpose(np.array(data["coefficients"], dtype=float), (0, 2, 1))
-        except (TypeError, ValueError) as exc:
+        except (TypeError, ValueError, OverflowError) as exc:
             raise InputFileError(f"breaks_s/coefficients are not numeric arrays ({exc})",
                                  path=source) from exc
+        names = data.get("joint_names", [])
+        if not isinstance(names, (list, tuple)) or not all(isinstance(x, str) for x in names):
+            raise InputFileError(f"'joint_names' must be a list of strings, got "
+                                 f"{_shown(names)}", path=source, column="joint_names")
+        metadata = data.get("metadata", {})
+        if metadata is not None and not isinstance(metadata, Mapping):
+            raise InputFileError(f"'metadata' must be an object, got {_shown(metadata)}",
+                                 path=source, column="metadata")
         try:
-            return cls(breaks, coefficients, tuple(data.get("joint_names", ())),
-                       data.get("metadata", {}) or {})
+            return cls(breaks, coefficients, tuple(names), metadata or {})
         except TrajectoryError as exc:
             raise InputFileError(str(exc), path=source) from exc
 
@@ -268,20 +283,15 @@ class JointTrajectory:
 
     @classmethod
     def load_json(cls, path: str | Path) -> JointTrajectory:
-        """Read a trajectory JSON file."""
-        p = Path(path)
-        try:
-            text = p.read_text()
-        except OSError as exc:
-            raise InputFileError(f"cannot read ({exc.strerror})", path=str(p)) from exc
+        """Read a trajectory JSON file (``-``: standard input)."""
+        return cls.from_json_text(read_text_file(path), str(path))
+
+    @classmethod
+    def from_json_text(cls, text: str, source: str = "<json>") -> JointTrajectory:
+        """:meth:`load_json` on text already read (``source`` names it in errors)."""
         if not text.strip():
-            raise InputFileError("file is empty", path=str(p))
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise InputFileError(f"invalid JSON: {exc.msg}", path=str(p), row=exc.lineno) \
-                from exc
-        return cls.from_json_dict(data, str(p))
+            raise InputFileError("file is empty", path=source)
+        return cls.from_json_dict(parse_json_text(text, source), source)
 
     def save_csv(self, path: str | Path, rate_hz: float = 500.0) -> None:
         """Write samples at ``rate_hz`` (including the last instant) to CSV."""
@@ -296,6 +306,12 @@ class JointTrajectory:
             self.save_csv(path, rate_hz)
         else:
             raise InputFileError("output must end in .json or .csv", path=str(path))
+
+
+def _shown(value: object, limit: int = 40) -> str:
+    """A short repr for a message (a huge value stays a line)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 def concatenate(parts: list[JointTrajectory]) -> JointTrajectory:

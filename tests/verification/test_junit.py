@@ -5,7 +5,6 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 
 import numpy as np
-import pytest
 
 from ctc.core.spec import load_spec
 from ctc.core.trajectory import JointTrajectory
@@ -32,7 +31,6 @@ def test_junit_has_one_testcase_per_result_and_marks_failures():
     assert "position[shoulder_pan_joint]" in names and "jerk" in names
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_control_characters_in_a_spec_name_give_parseable_xml(tmp_path, capsys):
     """A spec named with control characters (TOML escapes) still gives JUnit XML that
     parses, the characters escaped or removed as XML 1.0 allows."""
@@ -55,4 +53,6 @@ def test_control_characters_in_a_spec_name_give_parseable_xml(tmp_path, capsys):
                            capsys=capsys)
     assert code == 0, err
     root = ET.parse(junit).getroot()
-    assert "badname" in ET.tostring(root, encoding="unicode").replace("[31m", "")
+    spec_name = root.find("testsuite/properties/property[@name='spec']").get("value")
+    assert spec_name.startswith("bad") and "name" in spec_name
+    assert not any(ord(c) < 0x20 for c in spec_name)

@@ -41,7 +41,8 @@ def test_toppra_three_percent_faster_fails_on_velocity_and_acceleration():
     assert not report.passed
     failed = {(r.check, r.joint) for r in report.violations}
     assert failed == {("velocity", 0), ("velocity", 3), ("acceleration", 0),
-                      ("acceleration", 3)}
+                      ("acceleration", 3), ("velocity_from_position", 0),
+                      ("velocity_from_position", 3)}
     velocity = report.results_for("velocity")[0]
     assert velocity.worst_value == pytest.approx(3.1249 * 1.03, abs=2e-3)
     assert 0.45 < velocity.time_s < 0.53
@@ -105,7 +106,9 @@ def test_report_api_fields_and_json():
     data = json.loads(json.dumps(report.to_dict(), allow_nan=False))
     assert data["passed"] is False and len(data["results"]) == len(report.results)
     assert {s["check"] for s in data["skipped"]} == {"acceleration_derated", "jerk", "rest",
-                                                     "waypoint"}
+                                                     "waypoint", "velocity_from_position",
+                                                     "velocity_consistency",
+                                                     "acceleration_consistency"}
     assert len(report.impact.peak_jerk_rad_s3) == 6
 
 

@@ -10,12 +10,15 @@ Tolerances (stated in each result's details) come from the data's own sampling:
   ``|e_k| <= h^2 A / 4`` (the trapezoid error of a function with Lipschitz constant ``A``),
   ``A`` the larger of the spec's acceleration limit (with its tolerance) and the largest
   acceleration at the samples;
-- acceleration against velocity: ``|e_k| <= h |qdd_k+1 - qdd_k| / 2 + h^2 J / 4`` (the
-  acceleration stays between its sampled end values, up to a jerk ``J``: the spec's
-  ``jerk_max`` or, without one, 0);
+- acceleration against velocity: with the spec's ``jerk_max`` ``J``, ``|e_k| <= h^2 J / 4``
+  likewise; without one the acceleration may jump anywhere between samples (a bang-bang
+  plan has segments shorter than a sample step), so only ``|e_k| <= h (A + |qdd_k +
+  qdd_k+1| / 2)`` holds: the change of qd cannot exceed what the acceleration bound allows;
 - plus the noise the recording carries: six standard deviations of ``e_k`` for noise of
   the size the signals show (estimated robustly from their third differences, which cancel
-  any quadratic motion), and a floor of 1e-12 relative for the decimal digits written.
+  any quadratic motion); the resolution of the time stamps (1 ns, that of ROS stamps, or
+  1e-12 relative: a step may be off by up to 4 ns, which moves the integral by
+  ``4 ns |x'|``); and a floor of 1e-12 relative for the decimal digits written.
 
 The velocity the positions imply, the chord ``(q_k+1 - q_k) / h``, is a lower bound on the
 largest speed in the interval (mean value theorem): it is held against the velocity limit
@@ -47,6 +50,8 @@ NOISE_SIGMAS = 6.0
 _MAD_TO_SIGMA = 1.4826
 _THIRD_DIFFERENCE_GAIN = float(np.sqrt(20.0))
 _ROUNDING_REL = 1e-12
+_TIME_RESOLUTION_S = 1e-9
+_STEP_ERROR_RESOLUTIONS = 4.0
 _EXACT_INPUT = "exact input: the derivatives are the polynomial's own"
 
 
@@ -66,14 +71,28 @@ def trapezoid_residual(signal: np.ndarray, derivative: np.ndarray,
     return np.diff(signal, axis=0) - 0.5 * h * (derivative[1:] + derivative[:-1])
 
 
-def _rounding_floor(signal: np.ndarray) -> np.ndarray:
-    return _ROUNDING_REL * (1.0 + np.maximum(np.abs(signal[1:]), np.abs(signal[:-1])))
+def _rounding_floor(signal: np.ndarray, derivative: np.ndarray,
+                    time_s: np.ndarray) -> np.ndarray:
+    """(K-1, n) what the digits written and the time stamps' resolution can move."""
+    digits = _ROUNDING_REL * (1.0 + np.maximum(np.abs(signal[1:]), np.abs(signal[:-1])))
+    resolution = np.maximum(_TIME_RESOLUTION_S, _ROUNDING_REL * np.abs(time_s[1:]))[:, None]
+    rate = np.maximum(np.abs(derivative[1:]), np.abs(derivative[:-1]))
+    return digits + _STEP_ERROR_RESOLUTIONS * resolution * rate
 
 
 def _noise_allowance(h: np.ndarray, signal: np.ndarray, derivative: np.ndarray) -> np.ndarray:
     """(K-1, n) six deviations of the residual's noise: ``sqrt(2 s_x^2 + h^2 s_d^2 / 2)``."""
     s_x, s_d = noise_sigma(signal), noise_sigma(derivative)
     return NOISE_SIGMAS * np.sqrt(2.0 * s_x**2 + 0.5 * h**2 * s_d**2)
+
+
+def _acceleration_bound(samples: SampledKinematics, spec: ConstraintSpec) -> np.ndarray:
+    """(n,) the acceleration limit with its tolerance, or the largest sampled acceleration
+    where that is larger (the acceleration check reports it)."""
+    limit = spec.acceleration_max_rad_s2
+    slack = np.array([spec.tolerance.slack(spec.tolerance.acceleration_rad_s2, a)
+                      for a in limit])
+    return np.maximum(limit + slack, np.max(np.abs(samples.acceleration_rad_s2), axis=0))
 
 
 def _recorded(samples: SampledKinematics, quantity: str) -> bool:
@@ -112,7 +131,7 @@ class _ConsistencyCheck(Check):
         h = np.diff(t)[:, None]
         residual = trapezoid_residual(x, dx, t)
         band = (self.tolerance_band(samples, context.spec, h) + _noise_allowance(h, x, dx)
-                + _rounding_floor(x))
+                + _rounding_floor(x, dx, t))
         excess = np.abs(residual) - band
         out = []
         for i, name in enumerate(context.joint_names):
@@ -142,15 +161,12 @@ class VelocityConsistencyCheck(_ConsistencyCheck):
     unit = "rad"
     needs = ("velocity",)
     rule = ("|dq - h (qd_k + qd_k+1)/2| <= h^2 A/4 (A: acceleration limit or the largest "
-            "sampled, whichever is larger) + 6 noise deviations + 1e-12 relative")
+            "sampled, whichever is larger) + 6 noise deviations + 4 ns |qd| (time stamp "
+            "resolution) + 1e-12 relative")
 
     def tolerance_band(self, samples: SampledKinematics, spec: ConstraintSpec,
                        h: np.ndarray) -> np.ndarray:
-        limit = spec.acceleration_max_rad_s2
-        slack = np.array([spec.tolerance.slack(spec.tolerance.acceleration_rad_s2, a)
-                          for a in limit])
-        peak = np.max(np.abs(samples.acceleration_rad_s2), axis=0)
-        return h**2 * np.maximum(limit + slack, peak) / 4.0
+        return h**2 * _acceleration_bound(samples, spec) / 4.0
 
 
 class AccelerationConsistencyCheck(_ConsistencyCheck):
@@ -162,15 +178,19 @@ class AccelerationConsistencyCheck(_ConsistencyCheck):
     columns = "qdd vs qd"
     unit = "rad/s"
     needs = ("velocity", "acceleration")
-    rule = ("|dqd - h (qdd_k + qdd_k+1)/2| <= h |qdd_k+1 - qdd_k|/2 + h^2 J/4 (J: jerk "
-            "limit, 0 without one) + 6 noise deviations + 1e-12 relative")
+    rule = ("|dqd - h (qdd_k + qdd_k+1)/2| <= the smaller of h^2 J/4 (J: jerk limit with "
+            "its tolerance, when the spec sets one) and h (A + |qdd_k + qdd_k+1|/2) (A: "
+            "acceleration limit or the largest sampled) + 6 noise deviations + 4 ns |qdd| "
+            "(time stamp resolution) + 1e-12 relative")
 
     def tolerance_band(self, samples: SampledKinematics, spec: ConstraintSpec,
                        h: np.ndarray) -> np.ndarray:
         qdd = samples.acceleration_rad_s2
-        band = 0.5 * h * np.abs(np.diff(qdd, axis=0))
+        band = h * (_acceleration_bound(samples, spec) + 0.5 * np.abs(qdd[1:] + qdd[:-1]))
         if spec.jerk_max_rad_s3 is not None:
-            band = band + h**2 * np.asarray(spec.jerk_max_rad_s3) / 4.0
+            jerk = spec.jerk_max_rad_s3
+            slack = np.array([spec.tolerance.slack(spec.tolerance.jerk_rad_s3, j) for j in jerk])
+            band = np.minimum(band, h**2 * (jerk + slack) / 4.0)
         return band
 
 

@@ -1,7 +1,8 @@
 """The ``ctc`` command line: one subcommand per module in :mod:`verification.cli.commands`.
 
 Exit codes: 0 success; 1 a verdict or plan failed (limits violated, infeasible); 2 the input
-could not be read or is invalid. Errors print one line on stderr, never a traceback.
+could not be read or is invalid; 3 an internal error (a bug). Errors print one line on
+stderr, never a traceback unless ``--debug`` asks for one.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ import argparse
 import importlib
 import pkgutil
 import sys
+import traceback
 from collections.abc import Sequence
 from types import ModuleType
 
@@ -20,6 +22,9 @@ from verification.cli import commands
 EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_BAD_INPUT = 2
+EXIT_INTERNAL = 3
+EXIT_INTERRUPTED = 130
+DEBUG_HELP = "print the traceback of an internal error"
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -42,29 +47,60 @@ def build_parser() -> OneLineParser:
         prog="ctc",
         description="Time-optimal trajectory planning for the UR5e, verified against limits.",
     )
+    parser.add_argument("--debug", action="store_true", help=DEBUG_HELP)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
     for module in command_modules():
         name = module.__name__.rsplit(".", 1)[-1]
         p = sub.add_parser(name, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
+        # also after the subcommand; SUPPRESS keeps a --debug given before it
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help=DEBUG_HELP)
         p.set_defaults(run=module.run)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``ctc`` console script; returns the exit code."""
+    """Entry point of the ``ctc`` console script; returns the exit code.
+
+    The one guard of every subcommand: a toolkit error (bad input, a failed plan) is one
+    line and exit 2 (1 for a failed plan); anything else is a bug: one line naming it, a
+    hint, exit 3 (``--debug`` adds the traceback).
+    """
+    _tolerate_unencodable_output()
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         code = int(args.run(args))
     except ToolkitError as exc:
-        sys.stderr.write(f"ctc {args.command}: error: {exc}\n")
+        sys.stderr.write(f"ctc {args.command}: error: {one_line(exc)}\n")
         code = exit_code_for(exc)
     except KeyboardInterrupt:
         sys.stderr.write(f"ctc {args.command}: interrupted\n")
-        code = 130
+        code = EXIT_INTERRUPTED
+    except Exception as exc:  # the guard: a bug, never a traceback unless asked
+        if args.debug:
+            traceback.print_exc(file=sys.stderr)
+        sys.stderr.write(f"ctc {args.command}: internal error: {type(exc).__name__}: "
+                         f"{one_line(exc)} (a bug; run with --debug for the traceback)\n")
+        code = EXIT_INTERNAL
     return code
+
+
+def one_line(exc: BaseException, limit: int = 500) -> str:
+    """The exception's message on one line, shortened to ``limit`` characters."""
+    text = " ".join(str(exc).split())
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def _tolerate_unencodable_output() -> None:
+    """File names that are not UTF-8 reach the messages as lone surrogates: print them
+    escaped instead of failing on them."""
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None:
+            reconfigure(errors="backslashreplace")
 
 
 def exit_code_for(exc: ToolkitError) -> int:

@@ -19,21 +19,23 @@ from verification.inputs.parts import ReadOptions, TrajectoryPart
 
 @dataclass(frozen=True)
 class ExchangeFormat:
-    """One format: its ``TrajectoryFormat`` value, its recognisers and its reader."""
+    """One format: its ``TrajectoryFormat`` value, its recognisers, its reader and, for a
+    text format, its parser of text already read (None for a bag, read by path)."""
 
     name: str
     recognises_path: Callable[[Path], bool]
     recognises_text: Callable[[str], bool]
     read: Callable[[str | Path, ReadOptions], tuple[TrajectoryPart, ...]]
+    parse: Callable[[str, str, ReadOptions], tuple[TrajectoryPart, ...]] | None = None
 
 
 EXCHANGE_FORMATS = (
     ExchangeFormat("rosbag", rosbag.recognises_path, rosbag.recognises_text,
                    rosbag.read_rosbag),
     ExchangeFormat("ros-yaml", ros_yaml.recognises_path, ros_yaml.recognises_text,
-                   ros_yaml.read_ros_yaml),
+                   ros_yaml.read_ros_yaml, ros_yaml.parse_ros_yaml),
     ExchangeFormat("urscript", urscript.recognises_path, urscript.recognises_text,
-                   urscript.read_urscript),
+                   urscript.read_urscript, urscript.parse_urscript),
 )
 
 

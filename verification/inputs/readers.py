@@ -21,13 +21,19 @@ from __future__ import annotations
 
 import csv
 import io
+from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 from typing import Literal, overload
 
 import numpy as np
 
-from ctc.core.samples import RECORDED, TrajectorySamples, parse_numeric_rows, read_samples_csv
+from ctc.core.samples import (
+    RECORDED,
+    TrajectorySamples,
+    parse_numeric_rows,
+    samples_from_csv_text,
+)
 from ctc.core.trajectory import JointTrajectory
 from ctc.errors import InputFileError
 from verification.inputs.exchange import exchange_format, recognised_by_path, recognised_by_text
@@ -62,20 +68,48 @@ def load_trajectory(path: str | Path, file_format: TrajectoryFormat = Trajectory
                     ) -> JointTrajectory | TrajectorySamples:
     """The trajectory in ``path``: exact (JSON) or samples (CSV, RTDE log, the exchange
     formats when the file holds one trajectory; else see :func:`load_parts`)."""
-    fmt = detect_format(path) if file_format is TrajectoryFormat.AUTO else file_format
+    parts = load_parts(path, file_format, signal)
+    if len(parts) != 1:
+        raise InputFileError(f"holds {len(parts)} trajectories (one per message): read "
+                             f"them with load_parts", path=str(path))
+    return parts[0].trajectory
+
+
+@dataclass(frozen=True)
+class InputText:
+    """A trajectory file opened once: its format and, for a text format, the text read
+    (None for a bag, which is read by path)."""
+
+    path: str
+    format: TrajectoryFormat
+    text: str | None
+
+    def parts(self, signal: RtdeSignal = RtdeSignal.TARGET,
+              options: ReadOptions = DEFAULT_READ_OPTIONS) -> tuple[TrajectoryPart, ...]:
+        """Every trajectory it holds (see :func:`load_parts`)."""
+        if self.text is None:
+            exchange = exchange_format(self.format.value)
+            if exchange is None:
+                raise InputFileError("has no text to read", path=self.path)
+            return exchange.read(self.path, options)
+        return parse_parts(self.text, self.path, self.format, signal, options)
+
+
+def open_input(path: str | Path, file_format: TrajectoryFormat = TrajectoryFormat.AUTO,
+               ) -> InputText:
+    """Read ``path`` once (``-``, pipes and FIFOs included) and tell its format: bags by
+    path, everything else from the text already read (or as ``file_format`` says)."""
+    fmt = file_format
+    if fmt is TrajectoryFormat.AUTO:
+        by_path = recognised_by_path(path)
+        fmt = TrajectoryFormat(by_path) if by_path is not None else fmt
     exchange = exchange_format(fmt.value)
-    if exchange is not None:
-        parts = exchange.read(path, ReadOptions())
-        if len(parts) != 1:
-            raise InputFileError(f"holds {len(parts)} trajectories (one per message): read "
-                                 f"them with load_parts", path=str(path))
-        return parts[0].trajectory
-    if fmt is TrajectoryFormat.JSON:
-        _read_text(path)  # a missing or empty file gets the same message for every format
-        return JointTrajectory.load_json(path)
-    if fmt is TrajectoryFormat.CSV:
-        return read_samples_csv(path)
-    return read_rtde_csv(path, signal)
+    if exchange is not None and exchange.parse is None:  # a bag: a folder or binary file
+        return InputText(str(path), fmt, None)
+    text = _read_text(path)
+    if fmt is TrajectoryFormat.AUTO:
+        fmt = format_of_text(path, text)
+    return InputText(str(path), fmt, text)
 
 
 def load_parts(path: str | Path, file_format: TrajectoryFormat = TrajectoryFormat.AUTO,
@@ -83,12 +117,28 @@ def load_parts(path: str | Path, file_format: TrajectoryFormat = TrajectoryForma
                ) -> tuple[TrajectoryPart, ...]:
     """Every trajectory in ``path``: one for JSON, CSV and RTDE logs; one per message for a
     bag topic or a YAML file of JointTrajectory messages. ``options`` carries the bag topic
-    and the spec's joint order (ROS messages are matched to it by name)."""
-    fmt = detect_format(path) if file_format is TrajectoryFormat.AUTO else file_format
+    and the spec's joint order (ROS messages are matched to it by name).
+
+    A text file is read once (``-``, pipes and FIFOs included): the format is detected from
+    the text already read.
+    """
+    return open_input(path, file_format).parts(signal, options)
+
+
+def parse_parts(text: str, source: str, fmt: TrajectoryFormat,
+                signal: RtdeSignal = RtdeSignal.TARGET,
+                options: ReadOptions = DEFAULT_READ_OPTIONS) -> tuple[TrajectoryPart, ...]:
+    """:func:`load_parts` on text already read in a known format (not a bag)."""
     exchange = exchange_format(fmt.value)
     if exchange is not None:
-        return exchange.read(path, options)
-    return (TrajectoryPart(load_trajectory(path, fmt, signal)),)
+        if exchange.parse is None:
+            raise InputFileError(f"a {fmt.value} is not text; give its path", path=source)
+        return exchange.parse(text, source, options)
+    if fmt is TrajectoryFormat.JSON:
+        return (TrajectoryPart(JointTrajectory.from_json_text(text, source)),)
+    if fmt is TrajectoryFormat.CSV:
+        return (TrajectoryPart(samples_from_csv_text(text, source)),)
+    return (TrajectoryPart(rtde_from_text(text, source, signal)),)
 
 
 def _header_tokens(line: str) -> list[str]:
@@ -103,13 +153,17 @@ def detect_format(path: str | Path) -> TrajectoryFormat:
     by_path = recognised_by_path(path)
     if by_path is not None:
         return TrajectoryFormat(by_path)
-    text = _read_text(path)
+    return format_of_text(path, _read_text(path))
+
+
+def format_of_text(path: str | Path, text: str) -> TrajectoryFormat:
+    """:func:`detect_format` from the text already read (and the path's suffix)."""
     if Path(path).suffix.lower() == ".json" or text.lstrip().startswith("{"):
         return TrajectoryFormat.JSON
     by_text = recognised_by_text(text)
     if by_text is not None:
         return TrajectoryFormat(by_text)
-    first = next(line for line in text.splitlines() if line.strip())
+    first = _first_line(text)
     tokens = _header_tokens(first)
     if tokens and tokens[0] == "t":
         return TrajectoryFormat.CSV
@@ -122,6 +176,17 @@ def detect_format(path: str | Path) -> TrajectoryFormat:
         f"t,q1.., an RTDE log with a timestamp column, a ROS 2 message as YAML, a ROS bag or "
         f"a URScript servo program (or give --format)",
         path=str(path), row=1)
+
+
+def _first_line(text: str) -> str:
+    """The first non-blank line, without splitting the whole text."""
+    start = 0
+    while True:
+        end = text.find("\n", start)
+        line = text[start:] if end < 0 else text[start:end]
+        if line.strip() or end < 0:
+            return line
+        start = end + 1
 
 
 def _split_commas(line: str) -> list[str]:
@@ -168,8 +233,14 @@ def _vector_columns(header: list[str], name: str, path: str,
 
 def read_rtde_csv(path: str | Path, signal: RtdeSignal = RtdeSignal.TARGET) -> TrajectorySamples:
     """Samples of one signal of a UR RTDE recorder log (see the module docstring)."""
-    p = str(path)
-    header, rows = _rtde_rows(_read_text(path))
+    return rtde_from_text(_read_text(path), str(path), signal)
+
+
+def rtde_from_text(text: str, source: str, signal: RtdeSignal = RtdeSignal.TARGET,
+                   ) -> TrajectorySamples:
+    """:func:`read_rtde_csv` on text already read (``source`` names it in errors)."""
+    p = source
+    header, rows = _rtde_rows(text)
     if RTDE_TIME_COLUMN not in header:
         raise InputFileError(f"no {RTDE_TIME_COLUMN!r} column (an RTDE log records it as "
                              f"the field 'timestamp')", path=p, row=1)

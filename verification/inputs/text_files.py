@@ -1,26 +1,18 @@
-"""Reading a trajectory file as text, with one message per way it can fail (missing, a
-folder, not text, unreadable, empty) naming the file."""
+"""Reading a trajectory file as text, once, with one message per way it can fail (missing,
+a folder, not UTF-8 text, unreadable, empty) naming the file. ``-`` is standard input; a
+pipe or FIFO is read once, so the format is detected from the text already read."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from ctc.core.files import read_text_file
 from ctc.errors import InputFileError
 
 
 def read_text(path: str | Path) -> str:
     """The text of ``path``; :class:`InputFileError` when it cannot be read or is empty."""
-    p = str(path)
-    try:
-        text = Path(path).read_text()
-    except FileNotFoundError:
-        raise InputFileError("file not found", path=p) from None
-    except IsADirectoryError:
-        raise InputFileError("is a directory, not a file", path=p) from None
-    except UnicodeDecodeError:
-        raise InputFileError("not a text file", path=p) from None
-    except OSError as exc:
-        raise InputFileError(f"cannot read ({exc.strerror})", path=p) from exc
+    text = read_text_file(path)
     if not text.strip():
-        raise InputFileError("file is empty", path=p)
+        raise InputFileError("file is empty", path=str(path))
     return text

@@ -73,9 +73,13 @@ class ServoStream:
 def read_urscript(path: str | Path, options: ReadOptions = DEFAULT_READ_OPTIONS,
                   ) -> tuple[TrajectoryPart, ...]:
     """The q stream of a servo program (see the module docstring) as one trajectory."""
-    p = str(path)
-    text = read_text(path)
-    return (stream_part(parse_servo_stream(text, p)),)
+    return parse_urscript(read_text(path), str(path), options)
+
+
+def parse_urscript(text: str, source: str, options: ReadOptions = DEFAULT_READ_OPTIONS,
+                   ) -> tuple[TrajectoryPart, ...]:
+    """:func:`read_urscript` on text already read (``source`` names it in errors)."""
+    return (stream_part(parse_servo_stream(text, source)),)
 
 
 def stream_part(stream: ServoStream) -> TrajectoryPart:

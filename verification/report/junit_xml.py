@@ -12,7 +12,7 @@ import xml.etree.ElementTree as ET
 
 from verification.analysis.compare import ComparisonRow
 from verification.errors import VerificationError
-from verification.junit import report_to_junit_xml
+from verification.junit import report_to_junit_xml, xml_document
 from verification.report.content import ReportContent
 
 ROOT_NAME = "ctc report"
@@ -80,6 +80,4 @@ def render_junit(content: ReportContent) -> str:
         root.append(simulation)
     for key in ("tests", "failures", "errors"):
         root.set(key, str(sum(int(s.get(key, "0")) for s in root)))
-    ET.indent(root)
-    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") \
-        + "\n"
+    return xml_document(root)

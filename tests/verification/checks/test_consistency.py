@@ -54,15 +54,46 @@ def test_a_position_jump_between_rows_fails():
     assert "velocity_from_position" in _failed_checks(report)
 
 
-def test_acceleration_column_inconsistent_with_velocity_fails():
-    """A qdd column scaled by 3 disagrees with the change of qd: acceleration_consistency
-    fails naming the joint."""
+def _jerk_limited_spec(samples: TrajectorySamples):
+    """table2 with a jerk limit twice the largest jerk of the samples' own acceleration."""
+    qdd = samples.acceleration_rad_s2
+    jerk = np.abs(np.diff(qdd, axis=0)) / np.diff(samples.time_s)[:, None]
+    return TABLE2.with_overrides(jerk_max_rad_s3=2.0 * float(jerk.max()))
+
+
+def test_acceleration_column_inconsistent_with_velocity_fails_under_a_jerk_limit():
+    """With a jerk limit, a qdd column scaled by 1/3 disagrees with the change of qd:
+    acceleration_consistency fails; the honest column passes."""
     honest = toppra_samples(500.0)
+    spec = _jerk_limited_spec(honest)
+    assert "acceleration_consistency" not in _failed_checks(verify(honest, spec))
     faked = TrajectorySamples(honest.time_s, honest.position_rad, honest.velocity_rad_s,
                               honest.acceleration_rad_s2 / 3.0, (),
                               {"velocity": RECORDED, "acceleration": RECORDED})
-    report = verify(faked, TABLE2)
-    assert "acceleration_consistency" in _failed_checks(report)
+    assert "acceleration_consistency" in _failed_checks(verify(faked, spec))
+
+
+def test_acceleration_column_far_from_the_change_of_velocity_fails_without_a_jerk_limit():
+    """Without a jerk limit only what the acceleration bound allows is held: a qdd column
+    of zeros while qd changes at more than the limit fails."""
+    honest = toppra_samples(500.0)
+    t = honest.time_s / 2.0  # qd changes four times as fast per second as recorded qdd
+    faked = TrajectorySamples(t, honest.position_rad, 2.0 * honest.velocity_rad_s,
+                              np.zeros_like(honest.acceleration_rad_s2), (),
+                              {"velocity": RECORDED, "acceleration": RECORDED})
+    assert "acceleration_consistency" in _failed_checks(verify(faked, TABLE2))
+
+
+def test_bang_bang_plan_with_segments_shorter_than_a_step_is_consistent(improved_table1):
+    """The improved CTC plan (acceleration jumps, segments shorter than 2 ms) sampled at
+    500 Hz with its exact derivatives passes every consistency check."""
+    samples = improved_table1.sample(500.0)
+    recorded = TrajectorySamples(samples.time_s, samples.position_rad, samples.velocity_rad_s,
+                                 samples.acceleration_rad_s2, (),
+                                 {"velocity": RECORDED, "acceleration": RECORDED})
+    report = verify(recorded, TABLE2)
+    for name in ("velocity_consistency", "acceleration_consistency"):
+        assert all(r.passed for r in report.results_for(name)), report.results_for(name)
 
 
 def test_honest_toppra_samples_are_consistent():

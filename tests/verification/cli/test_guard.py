@@ -37,7 +37,6 @@ def assert_one_line(code: int, err: str, expected_code: int = 2, *names: str) ->
 
 
 # -- non-UTF-8 bytes -------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_non_utf8_csv_with_format_csv_is_exit_2(tmp_path, capsys):
     """A CSV with a non-UTF-8 byte read with --format csv is one line, exit 2, naming it."""
     path = tmp_path / "bad.csv"
@@ -47,7 +46,6 @@ def test_non_utf8_csv_with_format_csv_is_exit_2(tmp_path, capsys):
     assert_one_line(code, err, 2, "bad.csv")
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_non_utf8_spec_is_exit_2(tmp_path, capsys):
     """A spec TOML with a non-UTF-8 byte is one line, exit 2, naming the spec file."""
     traj = tmp_path / "t.json"
@@ -58,7 +56,6 @@ def test_non_utf8_spec_is_exit_2(tmp_path, capsys):
     assert_one_line(code, err, 2, "bad.toml")
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_non_utf8_waypoints_is_exit_2(tmp_path, capsys):
     """A waypoint CSV with a non-UTF-8 byte is one line, exit 2, naming the file."""
     traj = tmp_path / "t.json"
@@ -70,7 +67,6 @@ def test_non_utf8_waypoints_is_exit_2(tmp_path, capsys):
 
 
 # -- huge integers, deep nesting, wrong JSON types -------------------------------------------
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 @pytest.mark.parametrize("digits", [400, 5000])
 def test_huge_integer_in_json_is_exit_2(tmp_path, digits, capsys):
     """A 400- or 5,000-digit integer in the trajectory JSON is one line, exit 2."""
@@ -82,7 +78,6 @@ def test_huge_integer_in_json_is_exit_2(tmp_path, digits, capsys):
     assert_one_line(code, err, 2, "big.json")
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 @pytest.mark.parametrize("digits", [400, 5000])
 def test_huge_integer_in_toml_spec_is_exit_2(tmp_path, digits, capsys):
     """A 400- or 5,000-digit integer in a spec TOML is one line, exit 2, naming the key."""
@@ -95,7 +90,6 @@ def test_huge_integer_in_toml_spec_is_exit_2(tmp_path, digits, capsys):
     assert_one_line(code, err, 2, "velocity_max")
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_deeply_nested_json_is_exit_2(tmp_path, capsys):
     """JSON nested 100,000 deep is one line, exit 2 (not a RecursionError)."""
     path = tmp_path / "deep.json"
@@ -106,7 +100,6 @@ def test_deeply_nested_json_is_exit_2(tmp_path, capsys):
 
 @pytest.mark.parametrize("key,value", [("joint_names", None), ("joint_names", 5),
                                        ("metadata", "text"), ("metadata", [1, 2])])
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_wrong_json_types_are_exit_2_naming_the_key(tmp_path, key, value, capsys):
     """joint_names null or 5, metadata a string or a list: one line, exit 2, naming the key."""
     data = still_json_dict()
@@ -117,7 +110,6 @@ def test_wrong_json_types_are_exit_2_naming_the_key(tmp_path, key, value, capsys
     assert_one_line(code, err, 2, key)
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_values_too_large_to_evaluate_are_exit_2(tmp_path, capsys):
     """Finite but huge positions (1e308) are refused as bad input, not a Drake assertion."""
     path = tmp_path / "huge.csv"
@@ -128,7 +120,6 @@ def test_values_too_large_to_evaluate_are_exit_2(tmp_path, capsys):
 
 
 # -- options beyond sane bounds --------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_seed_beyond_64_bits_is_exit_2(capsys):
     """``simulate --seed 2**64`` is a usage error: one line, exit 2."""
     code, _, err = run_ctc("simulate", "--scenario", "table1", "--seed", str(2 ** 64),
@@ -136,7 +127,6 @@ def test_seed_beyond_64_bits_is_exit_2(capsys):
     assert_one_line(code, err, 2, "--seed")
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_plan_rate_1e308_is_exit_2_before_planning(tmp_path, capsys):
     """``plan --rate 1e308`` is refused as a usage error (one line, exit 2)."""
     code, _, err = run_ctc("plan", "--planner", "traditional", "--out",
@@ -146,7 +136,6 @@ def test_plan_rate_1e308_is_exit_2_before_planning(tmp_path, capsys):
 
 
 # -- output places ---------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 @pytest.mark.parametrize("flag", ["--json", "--junit"])
 def test_output_naming_a_directory_is_exit_2_before_the_verdict(tmp_path, flag, capsys):
     """--json/--junit naming a directory: one line, exit 2, and no verdict printed first."""
@@ -167,7 +156,6 @@ def test_output_in_unwritable_place_is_exit_2_before_the_verdict(tmp_path, capsy
     assert "PASS" not in out
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_non_utf8_file_name_with_junit_writes_valid_xml(tmp_path, capsys):
     """A trajectory whose file name is not UTF-8 verifies and its JUnit XML parses."""
     import os
@@ -189,7 +177,6 @@ def _crash(args):
     raise ZeroDivisionError("a bug")
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_internal_error_is_exit_3_with_a_hint(monkeypatch, capsys):
     """A bug (an exception that is not the toolkit's) is one line, exit 3, naming --debug."""
     from verification.cli.commands import verify
@@ -199,7 +186,6 @@ def test_internal_error_is_exit_3_with_a_hint(monkeypatch, capsys):
     assert_one_line(code, err, 3, "--debug", "ZeroDivisionError")
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_debug_prints_the_traceback(monkeypatch, capsys):
     """``ctc --debug`` prints the traceback of an internal error (still exit 3)."""
     from verification.cli.commands import verify

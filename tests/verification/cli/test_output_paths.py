@@ -5,14 +5,11 @@ from __future__ import annotations
 
 import json
 
-import pytest
-
 from ctc.core.waypoints import TABLE1
 from tests.helpers.cli import run_ctc
 from tests.verification.cli.test_guard import still_json_dict
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_verify_json_onto_its_input_is_refused(tmp_path, capsys):
     """``ctc verify X --json X`` exits 2 naming X and leaves the trajectory unchanged."""
     traj = tmp_path / "t.json"
@@ -25,7 +22,6 @@ def test_verify_json_onto_its_input_is_refused(tmp_path, capsys):
     assert "PASS" not in out
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_verify_junit_onto_its_input_through_a_link_is_refused(tmp_path, capsys):
     """A --junit path that is a link to the input is the input: exit 2, file unchanged."""
     traj = tmp_path / "t.json"
@@ -38,7 +34,6 @@ def test_verify_junit_onto_its_input_through_a_link_is_refused(tmp_path, capsys)
     assert traj.read_bytes() == before
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_verify_json_and_junit_on_the_same_path_is_refused(tmp_path, capsys):
     """--json and --junit naming one file: exit 2 before anything is written."""
     traj = tmp_path / "t.json"
@@ -50,7 +45,6 @@ def test_verify_json_and_junit_on_the_same_path_is_refused(tmp_path, capsys):
     assert not out.exists()
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_plan_out_and_json_on_the_same_path_is_refused(tmp_path, capsys):
     """``ctc plan --out X --json X`` exits 2 before planning; nothing is written."""
     out = tmp_path / "p.json"
@@ -62,7 +56,6 @@ def test_plan_out_and_json_on_the_same_path_is_refused(tmp_path, capsys):
     assert stdout == ""
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_plan_out_onto_its_waypoints_is_refused(tmp_path, capsys):
     """``ctc plan --waypoints W.csv --out W.csv`` exits 2 and leaves the waypoints as they
     were."""
@@ -76,7 +69,6 @@ def test_plan_out_onto_its_waypoints_is_refused(tmp_path, capsys):
     assert wp.read_bytes() == before
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_plan_json_onto_its_spec_is_refused(tmp_path, capsys):
     """``ctc plan --spec S.toml --json S.toml`` exits 2 and leaves the spec unchanged."""
     from ctc.core.spec import builtin_spec

@@ -62,12 +62,14 @@ def test_toppra_csv_three_percent_faster_fails_naming_checks_joints_times(toppra
     fails = [line.split() for line in out.splitlines() if " FAIL " in line]
     named = {(cells[0], cells[1]) for cells in fails}
     assert named == {("velocity", "shoulder_pan_joint"), ("velocity", "wrist_1_joint"),
+                     ("velocity_from_position", "shoulder_pan_joint"),
+                     ("velocity_from_position", "wrist_1_joint"),
                      ("acceleration", "shoulder_pan_joint"),
                      ("acceleration", "wrist_1_joint")}
     for cells in fails:
         assert float(cells[7]) > 0.0  # the time column
     verdict = out.strip().splitlines()[-1]
-    assert verdict.startswith("FAIL: 4 violations") and "t=" in verdict
+    assert verdict.startswith("FAIL: 6 violations") and "t=" in verdict
 
 
 def test_json_and_junit_outputs_hold_every_result(toppra_csvs, tmp_path, capsys):
@@ -79,14 +81,18 @@ def test_json_and_junit_outputs_hold_every_result(toppra_csvs, tmp_path, capsys)
     assert code == 1
     data = json.loads(out_json.read_text())
     assert data["file"] == str(toppra_csvs[1]) and data["format"] == "csv"
-    assert len(data["results"]) == 24 and data["violations"] == 4
+    # 7 checks of 6 joints: position, velocity, velocity_from_position, acceleration,
+    # torque and the two consistency checks of the recorded qd and qdd
+    assert len(data["results"]) == 42 and data["violations"] == 6
     suite = ET.parse(out_xml).getroot().find("testsuite")
     cases = suite.findall("testcase")
-    assert len(cases) == 24 + len(data["skipped"])
+    assert len(cases) == 42 + len(data["skipped"])
     failed = [c.get("name") for c in cases if c.find("failure") is not None]
     assert sorted(failed) == ["acceleration[shoulder_pan_joint]", "acceleration[wrist_1_joint]",
-                              "velocity[shoulder_pan_joint]", "velocity[wrist_1_joint]"]
-    assert suite.get("failures") == "4"
+                              "velocity[shoulder_pan_joint]", "velocity[wrist_1_joint]",
+                              "velocity_from_position[shoulder_pan_joint]",
+                              "velocity_from_position[wrist_1_joint]"]
+    assert suite.get("failures") == "6"
     assert sum(c.find("skipped") is not None for c in cases) == len(data["skipped"])
 
 

@@ -24,6 +24,8 @@ from verification.outputs.ros_yaml import write_joint_trajectory_yaml
 from verification.outputs.urscript import write_urscript
 
 FAILING = {("velocity", "shoulder_pan_joint"), ("velocity", "wrist_1_joint"),
+           ("velocity_from_position", "shoulder_pan_joint"),
+           ("velocity_from_position", "wrist_1_joint"),
            ("acceleration", "shoulder_pan_joint"), ("acceleration", "wrist_1_joint")}
 
 
@@ -66,7 +68,7 @@ def test_compliant_plan_passes_and_three_percent_faster_fails(name, files, capsy
     code, out, err = ctc("verify", files[f"fast.{name}"], capsys=capsys)
     assert code == 1, out + err
     assert failing_rows(out) == FAILING
-    assert out.strip().splitlines()[-1].startswith("FAIL: 4 violations")
+    assert out.strip().splitlines()[-1].startswith("FAIL: 6 violations")
 
 
 def test_joint_trajectory_bag_verifies_every_message(files, tmp_path, capsys):
@@ -86,7 +88,7 @@ def test_joint_trajectory_bag_verifies_every_message(files, tmp_path, capsys):
     assert [m["passed"] for m in data["messages"]] == [True, False]
     assert data["messages"][1]["details"]["message_number"] == 2
     suites = ET.parse(out_xml).getroot().findall("testsuite")
-    assert len(suites) == 2 and [s.get("failures") for s in suites] == ["0", "4"]
+    assert len(suites) == 2 and [s.get("failures") for s in suites] == ["0", "6"]
 
 
 def test_urscript_program_of_the_plan_passes(files, capsys):

@@ -37,7 +37,10 @@ def test_ctc_viz_bad_input_is_one_line_exit_2_and_writes_nothing(case, tmp_path,
     (tmp_path / "broken.json").write_text("{not json")
     table1_quintic().save_csv(tmp_path / "traj.csv", 100.0)
     target = tmp_path / "absent_dir" / "anim.html" if case == "no_out_dir" else out
-    code = main(["viz", *args, "--out", str(target)])
+    try:
+        code = main(["viz", *args, "--out", str(target)])
+    except SystemExit as exc:  # a usage error (argparse)
+        code = int(exc.code)
     err = capsys.readouterr().err
     assert code == 2, err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, err

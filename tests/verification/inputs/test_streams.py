@@ -27,9 +27,7 @@ def _feed(write_fd: int, data: bytes) -> threading.Thread:
 
 
 @pytest.mark.parametrize("fmt", [
-    pytest.param(TrajectoryFormat.AUTO, marks=pytest.mark.xfail(
-        strict=True, reason="reproduces issue 17 before the fix")),
-    TrajectoryFormat.CSV])
+    TrajectoryFormat.AUTO, TrajectoryFormat.CSV])
 def test_pipe_is_read_once(fmt):
     """A pipe given as /dev/fd/N (what ``<(cat f.csv)`` passes) yields its four samples."""
     r, w = os.pipe()
@@ -42,7 +40,6 @@ def test_pipe_is_read_once(fmt):
     assert parts[0].trajectory.num_samples == 4
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 def test_fifo_is_read_once(tmp_path):
     """A named FIFO is opened and read once (a second open would hang)."""
     fifo = tmp_path / "f.csv"
@@ -62,7 +59,6 @@ def test_fifo_is_read_once(tmp_path):
     assert found[0][0].trajectory.num_samples == 4
 
 
-@pytest.mark.xfail(strict=True, reason="reproduces issue 17 before the fix")
 @pytest.mark.parametrize("name", ["-", "/dev/stdin"])
 def test_stdin_verifies(name):
     """``cat f.csv | ctc verify -`` (or /dev/stdin) reads the samples and passes."""

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
+import math
 
 from ctc.core.problem import PlanningProblem
 from ctc.core.spec import load_spec
 from ctc.core.waypoints import load_waypoints
-from ctc.errors import InputFileError
 
 
 def _int_at_least(text: str, minimum: int) -> int:
@@ -53,6 +52,46 @@ def non_negative_float(text: str) -> float:
     return value
 
 
+# Sane bounds of the options: beyond them a value is a typo, not a request (and would ask
+# for more memory or precision than there is).
+MAX_SEED = 2**32 - 1  # Drake's RandomGenerator takes a 32-bit seed
+MAX_RATE_HZ = 1e6
+MAX_PAYLOAD_KG = 1e3
+
+
+def _bounded_float(text: str, low: float, high: float, unit: str, *,
+                   open_low: bool) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    inside = (value > low if open_low else value >= low) and value <= high
+    if not inside:
+        bracket = "(" if open_low else "["
+        raise argparse.ArgumentTypeError(f"expected a number in {bracket}{low:g}, {high:g}]"
+                                         f"{unit}, got {text!r}")
+    return value
+
+
+def seed_int(text: str) -> int:
+    """argparse type: a random seed in [0, 2**32 - 1]."""
+    value = _int_at_least(text, 0)
+    if value > MAX_SEED:
+        raise argparse.ArgumentTypeError(f"expected an integer in [0, {MAX_SEED}], got "
+                                         f"{text!r}")
+    return value
+
+
+def rate_hz(text: str) -> float:
+    """argparse type: a sample rate in (0, 1e6] Hz."""
+    return _bounded_float(text, 0.0, MAX_RATE_HZ, " Hz", open_low=True)
+
+
+def payload_kg(text: str) -> float:
+    """argparse type: a flange payload in [0, 1000] kg."""
+    return _bounded_float(text, 0.0, MAX_PAYLOAD_KG, " kg", open_low=False)
+
+
 def add_problem_arguments(parser: argparse.ArgumentParser) -> None:
     """--waypoints, --spec, --payload and --jerk-max."""
     parser.add_argument("--waypoints", default="table1", metavar="table1|FILE.csv",
@@ -60,7 +99,7 @@ def add_problem_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--spec", default="table2",
                         help="built-in spec (table2, table2-derated, payload5) or a .toml "
                              "file (default: table2)")
-    parser.add_argument("--payload", type=non_negative_float, metavar="KG",
+    parser.add_argument("--payload", type=payload_kg, metavar="KG",
                         help="override the spec's flange payload [kg]")
     parser.add_argument("--jerk-max", type=positive_float, metavar="X",
                         help="override the spec's jerk limit, every joint [rad/s^3]")
@@ -74,6 +113,18 @@ def problem_from_args(args: argparse.Namespace) -> PlanningProblem:
 
 
 def require_output_directory(path: str | None) -> None:
-    """Fail before any work when an output file's directory does not exist."""
-    if path is not None and not Path(path).parent.is_dir():
-        raise InputFileError("output directory does not exist", path=path)
+    """Fail before any work when an output file cannot be written where it is asked for
+    (a directory, a missing or unwritable directory)."""
+    from verification.outputs.paths import check_writable_place
+
+    if path is not None:
+        check_writable_place(path)
+
+
+def require_safe_outputs(outputs: dict[str, str | None], inputs: dict[str, str | None],
+                         ) -> None:
+    """Fail before any work when an output cannot be written, is one of the inputs (after
+    resolving links) or is named twice."""
+    from verification.outputs.paths import check_output_paths
+
+    check_output_paths(outputs, inputs)

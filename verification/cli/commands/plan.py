@@ -10,7 +10,8 @@ from verification.cli.commands._common import (
     positive_float,
     positive_int,
     problem_from_args,
-    require_output_directory,
+    rate_hz,
+    require_safe_outputs,
 )
 
 HELP = ("plan a trajectory with one planner, verify it, write it as JSON (exact), CSV, a ROS 2 "
@@ -28,7 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="trajectory output: .json exact polynomial, .csv samples, .yaml "
                              "a ROS 2 JointTrajectory of every sample, .script a URScript "
                              "servoj program")
-    parser.add_argument("--rate", type=positive_float, default=500.0, metavar="HZ",
+    parser.add_argument("--rate", type=rate_hz, default=500.0, metavar="HZ",
                         help="sample rate of a CSV, YAML or URScript output, last instant "
                              "included (default: 500)")
     parser.add_argument("--servoj-lookahead", type=positive_float, default=None, metavar="S",
@@ -52,8 +53,8 @@ def run(args: argparse.Namespace) -> int:
 
     fmt = output_format(args.out)
     servoj = _servoj_settings(args, fmt)
-    require_output_directory(args.out)
-    require_output_directory(args.json)
+    require_safe_outputs({"--out": args.out, "--json": args.json},
+                         {"--waypoints": args.waypoints, "--spec": args.spec})
     problem = problem_from_args(args)
     planner = make_planner(args.planner)
     try:

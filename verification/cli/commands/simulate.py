@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from verification.cli.commands._common import non_negative_float, non_negative_int, positive_int
+from verification.cli.commands._common import non_negative_int, payload_kg, positive_int, seed_int
 
 HELP = "run the online planner in closed loop with a Drake simulation of the UR5e"
 ORDER = 40
@@ -27,9 +27,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default: planner)")
     parser.add_argument("--spec", default="table2",
                         help="built-in spec or .toml file (default: table2)")
-    parser.add_argument("--seed", type=non_negative_int, default=0,
+    parser.add_argument("--seed", type=seed_int, default=0,
                         help="seed of the encoder and EKF observation noise (default: 0)")
-    parser.add_argument("--payload", type=non_negative_float, metavar="KG", default=1.0,
+    parser.add_argument("--payload", type=payload_kg, metavar="KG", default=1.0,
                         help="payload the simulated arm carries, unknown to the planner and "
                              "the controller (default: 1.0)")
     parser.add_argument("--latency-samples", type=non_negative_int, default=1000, metavar="N",

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 HELP = ("verify a trajectory file (exact JSON, CSV samples, UR RTDE log, ROS 2 YAML, ROS bag, "
         "URScript) against a spec")
@@ -62,23 +61,19 @@ def run(args: argparse.Namespace) -> int:
     from ctc.core.spec import load_spec
     from ctc.core.waypoints import load_waypoints
     from ctc.errors import InputFileError
+    from verification.cli.commands._common import require_safe_outputs
     from verification.errors import VerificationError
     from verification.inputs.parts import ReadOptions
-    from verification.inputs.readers import (
-        RtdeSignal,
-        TrajectoryFormat,
-        detect_format,
-        load_parts,
-    )
+    from verification.inputs.readers import RtdeSignal, TrajectoryFormat, open_input
     from verification.junit import reports_to_junit_xml
     from verification.suite import verify
 
-    for out in (args.json, args.junit):
-        if out is not None and not Path(out).parent.is_dir():
-            raise InputFileError("output directory does not exist", path=out)
+    require_safe_outputs({"--json": args.json, "--junit": args.junit},
+                         {"trajectory": args.file, "--spec": args.spec,
+                          "--waypoints": args.waypoints})
     spec = load_spec(args.spec).with_overrides(tolerance_rel=args.tolerance_rel)
-    requested = TrajectoryFormat(args.file_format)
-    fmt = detect_format(args.file) if requested is TrajectoryFormat.AUTO else requested
+    opened = open_input(args.file, TrajectoryFormat(args.file_format))  # read once
+    fmt = opened.format
     if args.signal is not None and fmt is not TrajectoryFormat.RTDE:
         raise InputFileError(f"--signal applies to RTDE logs only; this file is read as "
                              f"{fmt.value}", path=args.file)
@@ -86,8 +81,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputFileError(f"--topic applies to ROS bags only; this file is read as "
                              f"{fmt.value}", path=args.file)
     signal = RtdeSignal(args.signal or "target")
-    parts = load_parts(args.file, fmt, signal,
-                       ReadOptions(topic=args.topic, joint_order=spec.joint_names))
+    parts = opened.parts(signal, ReadOptions(topic=args.topic, joint_order=spec.joint_names))
     waypoints = load_waypoints(args.waypoints) if args.waypoints else None
     reports = []
     for part in parts:

@@ -9,6 +9,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from verification.cli.commands._common import payload_kg
+
 HELP = "animate the UR5e along a trajectory into one self-contained Meshcat HTML file"
 ORDER = 60
 
@@ -18,7 +20,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="trajectory in ctc's JSON form (as written by ctc plan)")
     parser.add_argument("--out", required=True, metavar="anim.html",
                         help="HTML file to write (written whole or not at all)")
-    parser.add_argument("--payload", type=float, default=0.0, metavar="KG",
+    parser.add_argument("--payload", type=payload_kg, default=0.0, metavar="KG",
                         help="payload at the flange [kg], drawn as a sphere (default 0)")
     parser.add_argument("--fps", type=int, default=60, metavar="N",
                         help="frames per second of the recording (default 60)")
