@@ -98,6 +98,18 @@ def _repaired(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
         rounds += 1
 
 
+# Knots of the composed quintic at most: a long, slow motion (a tiny jerk limit smooths over
+# thousands of seconds) gets knots as far apart as its smoothness allows, not per 4 ms.
+MAX_KNOTS = 100_000
+
+
+def knot_spacing(configured_s: float, retimed: Retimed) -> float:
+    """The configured knot spacing [s], widened so the law's duration takes at most
+    :data:`MAX_KNOTS` knots (the output is measured against the limits and rescaled as
+    any other)."""
+    return max(configured_s, float(retimed.law.duration_s) / MAX_KNOTS)
+
+
 def _attempt(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
              planning: ConstraintSpec, spec: ConstraintSpec,
              model: UR5eModel | None) -> _Attempt:
@@ -105,7 +117,8 @@ def _attempt(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
     retimed = retime_path(retimer, path, boundary, planning, model)
     waypoint_sigma = retimed.arc.sigma(path.waypoint_s[1:-1])
     trajectory = compose_quintic(retimed.arc.geometry, retimed.law,
-                                 retimer.config.knot_spacing_s, spec.joint_names,
+                                 knot_spacing(retimer.config.knot_spacing_s, retimed),
+                                 spec.joint_names,
                                  crossing_times(retimed.law, waypoint_sigma))
     scales = critical_scales(trajectory, retimed, spec, model, retimer.config)
     factor = max(scales.values())
