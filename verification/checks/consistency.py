@@ -15,10 +15,11 @@ Tolerances (stated in each result's details) come from the data's own sampling:
   plan has segments shorter than a sample step), so only ``|e_k| <= h (A + |qdd_k +
   qdd_k+1| / 2)`` holds: the change of qd cannot exceed what the acceleration bound allows;
 - plus the noise the recording carries: six standard deviations of ``e_k`` for noise of
-  the size the signals show (estimated robustly from their third differences, which cancel
-  any quadratic motion); the resolution of the time stamps (1 ns, that of ROS stamps, or
-  1e-12 relative: a step may be off by up to 4 ns, which moves the integral by
-  ``4 ns |x'|``); and a floor of 1e-12 relative for the decimal digits written.
+  the size the signals show (estimated robustly from the median of their third
+  differences, which cancel any quadratic motion; none below 19 samples); the resolution
+  of the time stamps (1 ns, that of ROS stamps, or 1e-12 relative: a step may be off by
+  up to 4 ns, which moves the integral by ``4 ns |x'|``); and a floor of 1e-12 relative
+  for the decimal digits written.
 
 The velocity the positions imply, the chord ``(q_k+1 - q_k) / h``, is a lower bound on the
 largest speed in the interval (mean value theorem): it is held against the velocity limit
@@ -45,6 +46,8 @@ from verification.checks.base import (
 from verification.inputs.derivatives import SampledKinematics
 
 NOISE_SIGMAS = 6.0
+# A jump spoils three third differences: the median of at least 16 ignores a few jumps.
+MIN_NOISE_DIFFERENCES = 16
 # 1.4826 * median(|x|) estimates the standard deviation of normal noise; a third difference
 # of white noise of deviation s has deviation sqrt(20) s.
 _MAD_TO_SIGMA = 1.4826
@@ -57,8 +60,9 @@ _EXACT_INPUT = "exact input: the derivatives are the polynomial's own"
 
 def noise_sigma(values: np.ndarray) -> np.ndarray:
     """(n,) robust estimate of the white noise on each column of ``values`` (K, n), from
-    the median of its third differences; 0 with fewer than four samples."""
-    if values.shape[0] < 4:
+    the median of its third differences; 0 (no noise allowed) with fewer than
+    :data:`MIN_NOISE_DIFFERENCES` of them, too few for a jump not to pass for noise."""
+    if values.shape[0] < MIN_NOISE_DIFFERENCES + 3:
         return np.zeros(values.shape[1])
     third = np.diff(values, n=3, axis=0)
     return _MAD_TO_SIGMA * np.median(np.abs(third), axis=0) / _THIRD_DIFFERENCE_GAIN
@@ -230,5 +234,18 @@ class VelocityFromPositionCheck(Check):
                              CheckMethod.SAMPLED, self.unit, details)
 
 
-__all__ = ["AccelerationConsistencyCheck", "VelocityConsistencyCheck",
-           "VelocityFromPositionCheck", "noise_sigma", "trapezoid_residual"]
+def consistency_tolerances(results: list[CheckResult] | tuple[CheckResult, ...]) -> list[str]:
+    """One line per consistency check that ran: its columns and its tolerance rule."""
+    rules = {r.check: (r.details.get("columns"), r.details.get("tolerance")) for r in results
+             if r.check in (VelocityConsistencyCheck.name, AccelerationConsistencyCheck.name)}
+    return [f"{check} ({columns}): {rule}" for check, (columns, rule) in rules.items()]
+
+
+__all__ = [
+    "AccelerationConsistencyCheck",
+    "VelocityConsistencyCheck",
+    "VelocityFromPositionCheck",
+    "consistency_tolerances",
+    "noise_sigma",
+    "trapezoid_residual",
+]

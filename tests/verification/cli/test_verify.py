@@ -242,3 +242,20 @@ def test_bad_input_exits_2_with_one_line(case, tmp_path, capsys):
     assert "Traceback" not in err and out == ""
     assert previous.read_text() == "earlier run\n"
     assert not list(tmp_path.glob(".previous.json.*"))
+
+
+def test_short_csv_with_a_position_jump_and_a_still_velocity_column_fails(tmp_path, capsys):
+    """Four rows 2 ms apart, q1 jumping 0.2 rad while the recorded qd says still: exit 1,
+    velocity_consistency and velocity_from_position name shoulder_pan_joint, and the
+    tolerance rule is printed."""
+    rows = ["0,0,0,-0.5,-1,0,0", "0.002,0.2,0,-0.5,-1,0,0", "0.004,0.2,0,-0.5,-1,0,0",
+            "0.006,0.2,0,-0.5,-1,0,0"]
+    path = tmp_path / "jump.csv"
+    path.write_text("t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6\n"
+                    + "".join(f"{r},0,0,0,0,0,0\n" for r in rows))
+    code, out, _ = ctc("verify", str(path), capsys=capsys)
+    assert code == 1, out
+    failed = {tuple(line.split()[:2]) for line in out.splitlines() if " FAIL " in line}
+    assert ("velocity_consistency", "shoulder_pan_joint") in failed
+    assert ("velocity_from_position", "shoulder_pan_joint") in failed
+    assert "consistency: velocity_consistency (qd vs q):" in out

@@ -220,6 +220,9 @@ def format_report(report, path: str, source: dict, every: bool = False) -> str:
              f"{report.spec.name!r}", f"input: {_describe_input(report)}"]
     lines.extend(f"note: {note}" for note in source.get("notes", ()))
     lines.append(f"tolerance: {_describe_tolerance(report.spec.tolerance)}")
+    from verification.checks.consistency import consistency_tolerances
+
+    lines.extend(f"consistency: {rule}" for rule in consistency_tolerances(report.results))
     header = ("check", "joint", "result", "worst", "limit", "unit", "margin", "t [s]", "method")
     table = [header]
     for r in rows_to_print(report, every):
