@@ -19,7 +19,7 @@ import numpy as np
 
 from ctc.core import polynomial
 from ctc.core.files import parse_json_text, read_text_file, to_jsonable, write_text_atomic
-from ctc.core.samples import TrajectorySamples
+from ctc.core.samples import MAX_MAGNITUDE, TrajectorySamples
 from ctc.errors import InputFileError, TrajectoryError
 
 JSON_FORMAT = "ctc.joint_trajectory"
@@ -273,9 +273,11 @@ class JointTrajectory:
             raise InputFileError(f"'metadata' must be an object, got {_shown(metadata)}",
                                  path=source, column="metadata")
         try:
-            return cls(breaks, coefficients, tuple(names), metadata or {})
+            trajectory = cls(breaks, coefficients, tuple(names), metadata or {})
         except TrajectoryError as exc:
             raise InputFileError(str(exc), path=source) from exc
+        _check_evaluable(trajectory, source)
+        return trajectory
 
     def save_json(self, path: str | Path) -> None:
         """Write the exact JSON form (whole or not at all)."""
@@ -306,6 +308,30 @@ class JointTrajectory:
             self.save_csv(path, rate_hz)
         else:
             raise InputFileError("output must end in .json or .csv", path=str(path))
+
+
+def _check_evaluable(trajectory: JointTrajectory, source: str) -> None:
+    """Every value up to jerk bounded by :data:`MAX_MAGNITUDE` on every segment.
+
+    ``sum_k k!/(k-r)! |c_k| h^(k-r)`` bounds the r-th derivative over a segment of length
+    h; beyond the bound (or not finite) the file asks for values too large to evaluate
+    (the dynamics would overflow), named by segment and joint.
+    """
+    c = np.abs(trajectory.coefficients)  # (segments, degree + 1, joints)
+    h = np.diff(trajectory.breaks_s)[:, None, None]
+    k = np.arange(c.shape[1], dtype=float)[None, :, None]
+    for order in range(min(4, c.shape[1])):
+        falling = np.prod([np.maximum(k - j, 0.0) for j in range(order)], axis=0) \
+            if order else np.ones_like(k)
+        with np.errstate(over="ignore", invalid="ignore"):
+            bound = np.sum(falling * c * h ** np.maximum(k - order, 0.0), axis=1)
+        bad = ~(bound <= MAX_MAGNITUDE)
+        if np.any(bad):
+            seg, joint = (int(x[0]) for x in np.nonzero(bad))
+            raise InputFileError(
+                f"segment {seg}, joint {joint + 1}: derivative {order} reaches "
+                f"{float(bound[seg, joint]):.3g}, beyond {MAX_MAGNITUDE:g} (too large to "
+                f"evaluate)", path=source, column="coefficients")
 
 
 def _shown(value: object, limit: int = 40) -> str:

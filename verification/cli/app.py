@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import io
+import os
 import pkgutil
 import sys
 import traceback
@@ -24,6 +26,7 @@ EXIT_FAILED = 1
 EXIT_BAD_INPUT = 2
 EXIT_INTERNAL = 3
 EXIT_INTERRUPTED = 130
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, what a shell reports for a reader that quit early
 DEBUG_HELP = "print the traceback of an internal error"
 
 
@@ -79,6 +82,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write(f"ctc {args.command}: interrupted\n")
         code = EXIT_INTERRUPTED
+    except BrokenPipeError:  # ``ctc verify ... | head``: the reader has what it wanted
+        _silence_stdout()
+        code = EXIT_BROKEN_PIPE
     except Exception as exc:  # the guard: a bug, never a traceback unless asked
         if args.debug:
             traceback.print_exc(file=sys.stderr)
@@ -92,6 +98,15 @@ def one_line(exc: BaseException, limit: int = 500) -> str:
     """The exception's message on one line, shortened to ``limit`` characters."""
     text = " ".join(str(exc).split())
     return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so the interpreter's final flush does not fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, io.UnsupportedOperation):
+        pass  # not a real file (a test's capture): nothing will be flushed to a pipe
 
 
 def _tolerate_unencodable_output() -> None:

@@ -194,3 +194,28 @@ def test_debug_prints_the_traceback(monkeypatch, capsys):
     code, _, err = run_ctc("--debug", "verify", "x.json", capsys=capsys)
     assert code == 3
     assert "Traceback" in err and "ZeroDivisionError" in err
+
+
+def test_json_coefficients_too_large_to_evaluate_are_exit_2(tmp_path, capsys):
+    """Coefficients of 1e308 (finite, but q overflows and Drake would abort) are refused
+    at the reader: one line, exit 2, naming the segment and joint."""
+    data = still_json_dict()
+    data["coefficients"][0][0] = [1e308, 1e308, -1e308, 0.0]
+    path = tmp_path / "huge.json"
+    path.write_text(json.dumps(data))
+    code, _, err = run_ctc("verify", str(path), capsys=capsys)
+    assert_one_line(code, err, 2, "huge.json", "segment 0, joint 1")
+
+
+def test_a_closed_stdout_is_not_an_internal_error(monkeypatch, capsys):
+    """``ctc verify ... | head`` closing the pipe early ends quietly (exit 141, no
+    traceback, no 'internal error')."""
+    from verification.cli.commands import verify
+
+    def closed(args):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(verify, "run", closed)
+    code, _, err = run_ctc("verify", "x.json", capsys=capsys)
+    assert code == 141
+    assert "internal error" not in err and "Traceback" not in err
