@@ -10,7 +10,7 @@ from verification.cli.commands._common import (
     add_problem_arguments,
     positive_int,
     problem_from_args,
-    require_output_directory,
+    require_safe_outputs,
 )
 
 if TYPE_CHECKING:
@@ -60,7 +60,8 @@ def run(args: argparse.Namespace) -> int:
     from ctc.planners.registry import make_planner
     from verification.analysis.compare import compare, format_comparison
 
-    require_output_directory(args.json)
+    require_safe_outputs({"--json": args.json},
+                         {"--waypoints": args.waypoints, "--spec": args.spec})
     problem = problem_from_args(args)
     configs = _grid_configs(args.grid) if args.grid is not None else {}
     planners: dict[PlannerKind, Planner] = {

@@ -56,13 +56,12 @@ def run(args: argparse.Namespace) -> int:
     from ctc.core.spec import load_spec
     from ctc.online.config import ReplanMode
     from ctc.planners.base import PlannerKind
-    from verification.cli.commands._common import require_output_directory
+    from verification.cli.commands._common import require_safe_outputs
     from verification.simulation.config import Scenario, SimulationConfig
     from verification.simulation.latency import peer_latencies
     from verification.simulation.loop import simulate
 
-    require_output_directory(args.json)
-    require_output_directory(args.series)
+    require_safe_outputs({"--json": args.json, "--series": args.series}, {"--spec": args.spec})
     config = SimulationConfig(
         scenario=Scenario(args.scenario), planner=PlannerKind(args.planner),
         spec=load_spec(args.spec), replan_mode=ReplanMode(args.replan), seed=args.seed,
