@@ -49,7 +49,11 @@ def recognises_text(text: str) -> bool:
 def read_rosbag(path: str | Path, options: ReadOptions = DEFAULT_READ_OPTIONS,
                 ) -> tuple[TrajectoryPart, ...]:
     """The trajectories on one topic of a bag (see the module docstring)."""
+    import struct
+
     from rosbags.highlevel import AnyReader, AnyReaderError
+    from rosbags.rosbag1 import ReaderError as Rosbag1ReaderError
+    from rosbags.rosbag2 import ReaderError as Rosbag2ReaderError
     from rosbags.typesys import Stores, get_typestore
 
     p = Path(path)
@@ -63,7 +67,8 @@ def read_rosbag(path: str | Path, options: ReadOptions = DEFAULT_READ_OPTIONS,
             if not raw:
                 raise InputFileError(f"topic {topic} has no messages", path=source)
             messages = [(stamp, reader.deserialize(data, msgtype)) for stamp, data in raw]
-    except (AnyReaderError, OSError, ValueError, KeyError, AssertionError) as exc:
+    except (AnyReaderError, Rosbag1ReaderError, Rosbag2ReaderError, OSError, ValueError,
+            KeyError, IndexError, AssertionError, struct.error) as exc:  # a damaged bag
         raise InputFileError(f"cannot read as a ROS bag ({type(exc).__name__}: "
                              f"{str(exc)[:200]})", path=source) from exc
     if msgtype == JOINT_STATE:
