@@ -91,6 +91,8 @@ class LocalEngine(Engine):
                 except BrokenProcessPool as exc:
                     broken = True
                     yield work.lost(item, str(exc) or "a worker process died")
+                except Exception as exc:  # e.g. a result that cannot be sent back
+                    yield work.lost(item, f"{type(exc).__name__}: {exc}")
             if broken:
                 self._replace_pool(work, pending)
 

@@ -19,21 +19,23 @@ from verification.inputs.parts import ReadOptions, TrajectoryPart
 
 @dataclass(frozen=True)
 class ExchangeFormat:
-    """One format: its ``TrajectoryFormat`` value, its recognisers and its reader."""
+    """One format: its ``TrajectoryFormat`` value, its recognisers, its reader and the file
+    suffixes a directory search picks up (lower case, with the dot)."""
 
     name: str
     recognises_path: Callable[[Path], bool]
     recognises_text: Callable[[str], bool]
     read: Callable[[str | Path, ReadOptions], tuple[TrajectoryPart, ...]]
+    suffixes: tuple[str, ...] = ()
 
 
 EXCHANGE_FORMATS = (
     ExchangeFormat("rosbag", rosbag.recognises_path, rosbag.recognises_text,
-                   rosbag.read_rosbag),
+                   rosbag.read_rosbag, rosbag.STORAGE_SUFFIXES),
     ExchangeFormat("ros-yaml", ros_yaml.recognises_path, ros_yaml.recognises_text,
-                   ros_yaml.read_ros_yaml),
+                   ros_yaml.read_ros_yaml, (".yaml", ".yml")),
     ExchangeFormat("urscript", urscript.recognises_path, urscript.recognises_text,
-                   urscript.read_urscript),
+                   urscript.read_urscript, urscript.SCRIPT_SUFFIXES),
 )
 
 
@@ -51,3 +53,8 @@ def recognised_by_path(path: str | Path) -> str | None:
 def recognised_by_text(text: str) -> str | None:
     """The name of the format ``text`` is, or None."""
     return next((f.name for f in EXCHANGE_FORMATS if f.recognises_text(text)), None)
+
+
+def exchange_suffixes() -> tuple[str, ...]:
+    """Every exchange format's file suffixes (a bag folder is found by its metadata.yaml)."""
+    return tuple(suffix for f in EXCHANGE_FORMATS for suffix in f.suffixes)

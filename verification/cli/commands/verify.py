@@ -6,15 +6,21 @@ import argparse
 import sys
 from pathlib import Path
 
+from verification.cli.commands._common import positive_int
+
 HELP = ("verify a trajectory file (exact JSON, CSV samples, UR RTDE log, ROS 2 YAML, ROS bag, "
         "URScript) against a spec")
 ORDER = 20
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", help="trajectory: exact .json, CSV t,q1..qn[,qd..][,qdd..], "
-                                     "a UR RTDE recorder log, a ROS 2 JointTrajectory as "
-                                     "YAML, a ROS bag, or a URScript servo program")
+    parser.add_argument("paths", nargs="+", metavar="PATH",
+                        help="trajectory: exact .json, CSV t,q1..qn[,qd..][,qdd..], "
+                             "a UR RTDE recorder log, a ROS 2 JointTrajectory as "
+                             "YAML, a ROS bag, or a URScript servo program; several files "
+                             "or directories (searched recursively) are verified one by one")
+    parser.add_argument("--jobs", type=positive_int, default=1, metavar="N",
+                        help="several files: verify them on N local processes (default: 1)")
     parser.add_argument("--spec", default="table2",
                         help="built-in spec (table2, table2-derated, payload5) or a .toml "
                              "file (default: table2)")
@@ -56,6 +62,21 @@ def relative_tolerance(text: str) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
+    if len(args.paths) > 1 or Path(args.paths[0]).is_dir() and not _is_bag(args.paths[0]):
+        from verification.cli.commands._verify_many import run_many
+
+        return run_many(args)
+    args.file = args.paths[0]
+    return _run_one(args)
+
+
+def _is_bag(path: str) -> bool:
+    from verification.inputs.exchange import recognised_by_path
+
+    return recognised_by_path(path) is not None
+
+
+def _run_one(args: argparse.Namespace) -> int:
     import json
 
     from ctc.core.files import write_text_atomic
