@@ -35,6 +35,8 @@ class Work(Protocol):
 
     def lost(self, item: Any, reason: str) -> Any: ...
 
+    def __hash__(self) -> int: ...
+
 
 class EngineKind(Enum):
     """Where the workers run: local processes or a Ray cluster."""

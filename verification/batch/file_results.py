@@ -8,6 +8,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import cast
 
 from ctc.core.files import to_jsonable
 from verification.inputs.parts import TrajectoryPart
@@ -70,7 +71,7 @@ def outcome_of_reports(index: int, path: str, source: dict, parts: Sequence[Traj
                 {**source, "passed": passed, "messages": entries})
     labels = [p.label for p in parts]
     return FileOutcome(index, path, status, _line(path, source["format"], status, reports),
-                       to_jsonable({"status": status.value, **document}),
+                       cast(dict, to_jsonable({"status": status.value, **document})),
                        _file_suite(path, reports, labels))
 
 

@@ -18,16 +18,16 @@ from ctc.core.spec import ConstraintSpec, load_spec
 from ctc.core.waypoints import Waypoints, load_waypoints
 from ctc.errors import InputFileError
 from ur5e.errors import ToolkitError
-from verification.errors import VerificationError
-from verification.inputs.exchange import exchange_suffixes, recognised_by_path
-from verification.inputs.parts import ReadOptions
-from verification.inputs.readers import RtdeSignal, TrajectoryFormat, detect_format, load_parts
 from verification.batch.file_results import (
     FileOutcome,
     FileStatus,
     error_outcome,
     outcome_of_reports,
 )
+from verification.errors import VerificationError
+from verification.inputs.exchange import exchange_suffixes, recognised_by_path
+from verification.inputs.parts import ReadOptions
+from verification.inputs.readers import RtdeSignal, TrajectoryFormat, detect_format, load_parts
 from verification.suite import verify
 
 # The readers' own formats: exact JSON, and CSV samples or UR RTDE logs (told by header).
@@ -60,7 +60,7 @@ def collect_files(paths: list[str]) -> list[str]:
         if not p.is_dir() or recognised_by_path(p) is not None:
             found.append(path)
             continue
-        hits = []
+        hits: list[str] = []
         for root, dirs, files in os.walk(p):
             here = Path(root)
             bags = [d for d in dirs if recognised_by_path(here / d) is not None]

@@ -23,6 +23,11 @@ from verification.batch.engine import IN_FLIGHT_PER_WORKER, Engine, Work, run_it
 START_TIMEOUT_S = 600.0
 
 
+def _build_worker(work: Work) -> None:
+    """A pool process's initializer: build its worker state once."""
+    worker_for(work)
+
+
 def _ready(work: Work) -> int:
     """A worker's answer once its state is built: its process id."""
     import os
@@ -52,7 +57,7 @@ class LocalEngine(Engine):
 
     def _new_pool(self, work: Work) -> ProcessPoolExecutor:
         return ProcessPoolExecutor(self.jobs, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=worker_for, initargs=(work,))
+                                   initializer=_build_worker, initargs=(work,))
 
     def _await_workers(self, pool: ProcessPoolExecutor, work: Work) -> None:
         """Return once every worker process has built its state."""

@@ -9,8 +9,9 @@ in planning or in verification, is a crash recorded with the error.
 
 from __future__ import annotations
 
+import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ctc.core.problem import PlanningProblem
 from ctc.core.spec import BuiltinSpec, builtin_spec
@@ -50,7 +51,8 @@ def _worst(report: VerificationReport) -> tuple[float | None, str | None]:
     if not limited:
         return None, None
     worst = min(limited, key=lambda r: r.margin)
-    return float(worst.margin), f"{worst.check} {worst.subject}"
+    margin = float(worst.margin)
+    return (margin if math.isfinite(margin) else None), f"{worst.check} {worst.subject}"
 
 
 class TaskRunner:
@@ -64,35 +66,34 @@ class TaskRunner:
 
     def run(self, task: CampaignTask) -> TaskRecord:
         """Plan the task, verify the plan exactly, and say how it went."""
-        base = {"index": task.index, "seed": task.seed, "planner": self.settings.planner,
-                "campaign": self.settings.identity()}
+        record = TaskRecord(task.index, task.seed, False, "", self.settings.planner, [],
+                            TaskStatus.REFUSED, campaign=self.settings.identity())
         try:
             problem, near = task_problem(self.settings, task.seed)
         except ToolkitError as exc:
-            return TaskRecord(**base, near_limits=False, spec="", waypoints_rad=[],
-                              status=TaskStatus.REFUSED, reason=f"problem: {exc}")
-        base.update(near_limits=near, spec=problem.spec.name,
-                    waypoints_rad=problem.waypoints.positions_rad.tolist())
+            return replace(record, reason=f"problem: {exc}")
+        record = replace(record, near_limits=near, spec=problem.spec.name,
+                         waypoints_rad=problem.waypoints.positions_rad.tolist())
         try:
             bound = problem_lower_bound(problem).duration_s
             start = time.perf_counter()
             result = self.planner.plan(problem)
             solve_s = time.perf_counter() - start
         except ToolkitError as exc:
-            return TaskRecord(**base, status=TaskStatus.REFUSED, reason=str(exc))
+            return replace(record, reason=str(exc))
         except Exception as exc:  # a crash is recorded, not a lost campaign
-            return TaskRecord(**base, status=TaskStatus.CRASHED, reason=_error_text(exc))
+            return replace(record, status=TaskStatus.CRASHED, reason=_error_text(exc))
+        record = replace(record, lower_bound_s=bound, solve_time_s=solve_s)
         try:
             report = verify(result.trajectory, problem.spec, waypoints=problem.waypoints,
                             require_rest=True)
         except Exception as exc:  # verification must not fail on a planner's output
-            return TaskRecord(**base, status=TaskStatus.CRASHED, lower_bound_s=bound,
-                              solve_time_s=solve_s, reason=f"verification: {_error_text(exc)}")
+            return replace(record, status=TaskStatus.CRASHED,
+                           reason=f"verification: {_error_text(exc)}")
         margin, where = _worst(report)
         violation = report.worst_violation
-        return TaskRecord(**base, status=TaskStatus.PLANNED,
-                          duration_s=result.trajectory.duration_s, lower_bound_s=bound,
-                          solve_time_s=solve_s,
-                          verdict=Verdict.PASS if report.passed else Verdict.FAIL,
-                          worst_margin=margin, worst_check=where,
-                          worst_violation=None if violation is None else violation.to_dict())
+        return replace(record, status=TaskStatus.PLANNED,
+                       duration_s=result.trajectory.duration_s,
+                       verdict=Verdict.PASS if report.passed else Verdict.FAIL,
+                       worst_margin=margin, worst_check=where,
+                       worst_violation=None if violation is None else violation.to_dict())

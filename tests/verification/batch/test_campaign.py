@@ -151,5 +151,5 @@ def test_existing_file_needs_resume_and_the_same_settings(small_campaign, tmp_pa
     with LocalEngine(1) as engine:
         with pytest.raises(InputFileError, match="--resume"):
             run_campaign(SMALL, out, engine)
-        with pytest.raises(InputFileError, match="row 1.*other settings"):
+        with pytest.raises(InputFileError, match=r"row 1.*other settings"):
             run_campaign(dataclasses.replace(SMALL, seed=12), out, engine, resume=True)

@@ -62,7 +62,7 @@ def relative_tolerance(text: str) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
-    if len(args.paths) > 1 or Path(args.paths[0]).is_dir() and not _is_bag(args.paths[0]):
+    if len(args.paths) > 1 or (Path(args.paths[0]).is_dir() and not _is_bag(args.paths[0])):
         from verification.cli.commands._verify_many import run_many
 
         return run_many(args)
