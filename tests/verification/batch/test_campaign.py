@@ -153,3 +153,19 @@ def test_existing_file_needs_resume_and_the_same_settings(small_campaign, tmp_pa
             run_campaign(SMALL, out, engine)
         with pytest.raises(InputFileError, match=r"row 1.*other settings"):
             run_campaign(dataclasses.replace(SMALL, seed=12), out, engine, resume=True)
+
+
+@pytest.mark.slow
+def test_nine_thousand_task_campaign_on_two_workers(tmp_path, capsys):
+    """9,000 seeded random tasks on two local workers, a third of them near the range ends
+    (the jerk-limited 1,000 of the 10,000 are in the improved planner's tests): no plan
+    breaks a limit, none crashes, none is refused."""
+    out = tmp_path / "nine_thousand.jsonl"
+    code, stdout, stderr = run_ctc("campaign", "--tasks", "9000", "--seed", "10000",
+                                   "--near-limits", "0.3333", "--jobs", "2", "--out", str(out),
+                                   capsys=capsys)
+    print(stdout)
+    assert code == 0, stdout + stderr[-2000:]
+    records = deterministic_records(out)
+    assert len(records) == 9000
+    assert sum(r["status"] == "refused" for r in records.values()) == 0, stdout

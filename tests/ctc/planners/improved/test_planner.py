@@ -126,11 +126,11 @@ def test_random_jerk_limited_tasks_pass_exact_verification(planner):
 
 
 @pytest.mark.slow
-def test_ten_thousand_random_tasks_pass_exact_verification(planner):
-    """10,000 seeded random tasks, a tenth of them jerk-limited, all pass exactly."""
-    worst = min(_check_invariants(planner, range(10000, 19000)),
-                _check_invariants(planner, range(20000, 21000), jerk=True))
-    print(f"10,000 random tasks, worst margin {worst:.3e}")
+def test_thousand_random_jerk_limited_tasks_pass_exact_verification(planner):
+    """1,000 seeded random jerk-limited tasks all pass exactly (the 9,000 others of the
+    10,000-task run are a campaign: tests/verification/batch/test_campaign.py)."""
+    worst = _check_invariants(planner, range(20000, 21000), jerk=True)
+    print(f"1,000 random jerk-limited tasks, worst margin {worst:.3e}")
 
 
 def test_waypoint_outside_range_is_refused():
