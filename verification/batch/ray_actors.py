@@ -104,6 +104,18 @@ class RayEngine(Engine):
                     if self._actors[slot] is actor:  # replace it once, not per lost item
                         self._actors[slot] = self._actor_class.remote(work)
 
+    def round_trip_s(self, count: int) -> float:
+        """The median round trip [s] of ``count`` empty calls to the first actor (Ray's
+        own per-call overhead, nothing planned)."""
+        import statistics
+
+        times = []
+        for _ in range(count):
+            begin = time.perf_counter()
+            self._ray.get(self._actors[0].ready.remote())
+            times.append(time.perf_counter() - begin)
+        return statistics.median(times)
+
     def close(self) -> None:
         if self._ray is None:
             return

@@ -13,6 +13,8 @@ against the peers, :mod:`verification.bench.peers`) hold on a shared, noisy mach
 4. **Scaling** (:mod:`verification.bench.sweeps`): planning time as the waypoints and the
    grid grow, and the fitted exponent.
 5. **Verification speed** (:mod:`verification.bench.verify_speed`).
+6. **Campaign throughput** (:mod:`verification.bench.campaign_speed`): one campaign on 1
+   and 2 local workers and on 2 Ray actors, start-up apart.
 
 The environment (:mod:`verification.bench.environment`; the load average at the start of
 every section and at the end) is recorded with the figures. Nothing here asserts on time;
@@ -24,6 +26,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
+from verification.bench.campaign_speed import CampaignSpeed, campaign_speed
 from verification.bench.config import BenchConfig
 from verification.bench.environment import Environment, environment, package_version
 from verification.bench.problems import ProblemGroup, random_tasks, single_moves, table1_problems
@@ -55,6 +58,7 @@ class BenchResult:
     verify_speed: tuple[VerifySpeedCase, ...]
     ruckig: Mapping[str, object]
     elapsed_s: float
+    campaign: CampaignSpeed | None = None
 
     def problem(self, name: str) -> ProblemRecord | None:
         return next((p for p in self.problems if p.name == name), None)
@@ -92,6 +96,7 @@ class BenchResult:
             "problems": [p.to_dict() for p in self.problems],
             "scaling": [s.to_dict() for s in self.scaling],
             "verification_speed": [c.to_dict() for c in self.verify_speed],
+            "campaign": None if self.campaign is None else self.campaign.to_dict(),
             "comparisons": self.comparisons(),
             "targets": [t.to_dict() for t in self.targets()],
         })
@@ -140,9 +145,11 @@ def run_bench(config: BenchConfig | None = None,
     scaling += grid_sweep(session)
     session.section("verification speed")
     speed = verification_speed(session)
+    session.section("campaign throughput")
+    campaign = campaign_speed(session)
     session.section("end")
     return BenchResult(config, env, dict(session.load_average), tuple(problems), scaling,
-                       speed, _ruckig_status(session), session.elapsed_s())
+                       speed, _ruckig_status(session), session.elapsed_s(), campaign)
 
 
 __all__ = ["SCHEMA", "BenchResult", "run_bench"]

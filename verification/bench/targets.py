@@ -249,7 +249,25 @@ def targets(result: BenchResult) -> tuple[Target, ...]:
                   and case.input_unit == "samples" and "recorded" in case.label), None)
     return (*_speed_targets(c), *_optimality_targets(c),
             Target("verify 10,000 samples x 6, kinematic checks",
-                   None if speed is None else speed.timing.median_s, 1.0, "s", "median"))
+                   None if speed is None else speed.timing.median_s, 1.0, "s", "median"),
+            *_campaign_targets(result))
+
+
+# Two local workers must run a campaign at least this much faster than one (2 cores).
+CAMPAIGN_SPEEDUP_MIN = 1.6
+
+
+def _campaign_targets(result: BenchResult) -> tuple[Target, ...]:
+    """Campaign time on 2 local workers over 1 (steady state, start-up apart)."""
+    campaign = result.campaign
+    if campaign is None:
+        return ()
+    speedup = campaign.local_speedup
+    one = campaign.run("local", 1)
+    return (Target("campaign time, 2 local workers / 1 (steady state)",
+                   None if speedup is None else 1.0 / speedup, 1.0 / CAMPAIGN_SPEEDUP_MIN,
+                   "ratio", f"speed-up {_text(speedup)}, target >= {CAMPAIGN_SPEEDUP_MIN:g}; "
+                   f"{0 if one is None else one.tasks} tasks"),)
 
 
 __all__ = ["LINEAR_EXPONENT_SLACK", "Target", "comparisons", "targets"]
