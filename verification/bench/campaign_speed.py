@@ -1,7 +1,9 @@
 """Campaign throughput: one seeded campaign on 1 and 2 local workers and on 2 Ray actors.
 
-Each run's workers are started (and have built and warmed their planner) before the clock
-starts, so the rows compare steady-state throughput; the start-up is reported beside it.
+Every engine's workers are started (and have built and warmed their planner) before the
+clock starts, so the rows compare steady-state throughput; the start-up is reported beside
+it. The engines take turns on rounds of the same tasks, so a shared machine's changing load
+falls on all of them alike.
 Ray's per-task overhead is measured twice: as the median round trip of an empty call to a
 warm actor, and as the difference in wall time per task between Ray's two actors and the
 two local processes on the same tasks. The runs' records must agree seed for seed (timing
@@ -10,15 +12,14 @@ aside): a row whose records differ from the one-worker run's is flagged.
 
 from __future__ import annotations
 
-import tempfile
+import time
 from dataclasses import dataclass
-from pathlib import Path
 
-from verification.batch.campaign import run_campaign
 from verification.batch.engine import Engine, EngineKind, make_engine
 from verification.batch.ray_actors import RayEngine
-from verification.batch.records import iter_records
-from verification.batch.tasks import CampaignSettings
+from verification.batch.records import TaskRecord, TaskStatus, Verdict
+from verification.batch.runner import CampaignWork
+from verification.batch.tasks import CampaignSettings, campaign_tasks
 from verification.bench.session import BenchSession
 from verification.errors import VerificationError
 
@@ -86,19 +87,61 @@ class CampaignSpeed:
                 "ray_error": self.ray_error}
 
 
-def _records(path: Path) -> dict[int, dict]:
-    return {r["seed"]: {k: v for k, v in r.items() if k != "solve_time_s"}
-            for r in iter_records(path)}
+# Tasks per round: every engine runs each round's tasks in turn (the order rotating), so a
+# change in the machine's background load falls on all of them alike.
+ROUND_TASKS = 10
+ENGINES = ((EngineKind.LOCAL, 1), (EngineKind.LOCAL, 2), (EngineKind.RAY, 2))
 
 
-def _timed_run(settings: CampaignSettings, engine: Engine, name: str, out: Path,
-               reference: dict[int, dict] | None) -> tuple[CampaignRun, dict[int, dict]]:
-    outcome = run_campaign(settings, out, engine)
-    records = _records(out)
-    t = outcome.tally
-    return CampaignRun(name, engine.jobs, outcome.ran, outcome.start_up_s, outcome.elapsed_s,
-                       reference is None or records == reference, t.refused, t.violations,
-                       t.crashed), records
+def _deterministic(records: list[TaskRecord]) -> dict[int, dict]:
+    return {r.seed: r.deterministic_fields() for r in records}
+
+
+def _start(session: BenchSession, settings: CampaignSettings
+           ) -> tuple[dict[str, tuple[Engine, float]], str | None]:
+    """Every engine asked for, started and warm, with its start-up time [s]; and why Ray
+    is missing, if it is."""
+    started: dict[str, tuple[Engine, float]] = {}
+    ray_error = None
+    for kind, jobs in ENGINES:
+        if kind is EngineKind.RAY and not session.config.campaign_ray:
+            ray_error = "not asked for (campaign_ray off)"
+            continue
+        engine = make_engine(kind, jobs)
+        try:
+            started[f"{kind.value}{jobs}"] = engine, engine.start(CampaignWork(settings))
+        except VerificationError as exc:  # Ray is an optional extra: say so in the row
+            engine.close()
+            if kind is not EngineKind.RAY:
+                _close(started)
+                raise
+            ray_error = str(exc)
+        except BaseException:
+            engine.close()
+            _close(started)
+            raise
+    return started, ray_error
+
+
+def _close(engines: dict[str, tuple[Engine, float]]) -> None:
+    for engine, _ in engines.values():
+        engine.close()
+
+
+def _interleaved(engines: dict[str, tuple[Engine, float]], settings: CampaignSettings
+                 ) -> dict[str, tuple[float, list[TaskRecord]]]:
+    """Each engine's wall time [s] over every round and its records."""
+    tasks = list(campaign_tasks(settings))
+    names = list(engines)
+    out: dict[str, tuple[float, list[TaskRecord]]] = {name: (0.0, []) for name in names}
+    for k, first in enumerate(range(0, len(tasks), ROUND_TASKS)):
+        chunk = tasks[first:first + ROUND_TASKS]
+        for name in names[k % len(names):] + names[:k % len(names)]:
+            begin = time.perf_counter()
+            records = list(engines[name][0].results(chunk))
+            elapsed, kept = out[name]
+            out[name] = (elapsed + time.perf_counter() - begin, kept + records)
+    return out
 
 
 def campaign_speed(session: BenchSession) -> CampaignSpeed | None:
@@ -108,27 +151,25 @@ def campaign_speed(session: BenchSession) -> CampaignSpeed | None:
         return None
     settings = CampaignSettings(tasks=config.campaign_tasks, seed=CAMPAIGN_SEED,
                                 near_limits_fraction=CAMPAIGN_NEAR_LIMITS)
-    runs: list[CampaignRun] = []
-    round_trip, ray_error = None, None
-    with tempfile.TemporaryDirectory() as folder:
-        reference = None
-        for kind, jobs in ((EngineKind.LOCAL, 1), (EngineKind.LOCAL, 2), (EngineKind.RAY, 2)):
-            if kind is EngineKind.RAY and not config.campaign_ray:
-                ray_error = "not asked for (campaign_ray off)"
-                continue
-            session.say(f"  {settings.tasks} tasks on {jobs} {kind.value} worker(s)")
-            try:
-                with make_engine(kind, jobs) as engine:
-                    run, records = _timed_run(settings, engine, kind.value,
-                                              Path(folder) / f"{kind.value}{jobs}.jsonl",
-                                              reference)
-                    if isinstance(engine, RayEngine):
-                        round_trip = engine.round_trip_s(RAY_PINGS)
-            except VerificationError as exc:  # Ray is an optional extra: say so in the row
-                if kind is not EngineKind.RAY:
-                    raise
-                ray_error = str(exc)
-                continue
-            reference = records if reference is None else reference
-            runs.append(run)
+    session.say(f"  starting the engines ({', '.join(f'{k.value} x{j}' for k, j in ENGINES)})")
+    engines, ray_error = _start(session, settings)
+    round_trip = None
+    try:
+        session.say(f"  {settings.tasks} tasks on each, in rounds of {ROUND_TASKS}")
+        measured = _interleaved(engines, settings)
+        ray = engines.get("ray2")
+        if ray is not None and isinstance(ray[0], RayEngine):
+            round_trip = ray[0].round_trip_s(RAY_PINGS)
+    finally:
+        _close(engines)
+    reference = _deterministic(measured["local1"][1])
+    runs = []
+    for name, (elapsed, records) in measured.items():
+        engine, start_up = engines[name]
+        statuses = [r.status for r in records]
+        runs.append(CampaignRun(
+            name.rstrip("0123456789"), engine.jobs, len(records), start_up, elapsed,
+            _deterministic(records) == reference, statuses.count(TaskStatus.REFUSED),
+            sum(r.verdict is Verdict.FAIL for r in records),
+            statuses.count(TaskStatus.CRASHED)))
     return CampaignSpeed(tuple(runs), round_trip, ray_error)
