@@ -78,6 +78,11 @@ class Engine(ABC):
     def close(self) -> None:
         """Stop the workers."""
 
+    def worker_pids(self) -> tuple[int, ...]:
+        """The process ids of the started workers (empty when not known), for the bench's
+        CPU accounting."""
+        return ()
+
     def __enter__(self) -> Engine:
         return self
 

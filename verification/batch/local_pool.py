@@ -44,12 +44,14 @@ class LocalEngine(Engine):
         super().__init__(jobs)
         self._work: Work | None = None
         self._pool: ProcessPoolExecutor | None = None
+        self._pids: tuple[int, ...] = ()
 
     def start(self, work: Work) -> float:
         begin = time.perf_counter()
         self._work = work
         if self.jobs == 1:
             worker_for(work)
+            self._pids = (_ready(work),)
         else:
             self._pool = self._new_pool(work)
             self._await_workers(self._pool, work)
@@ -66,6 +68,10 @@ class LocalEngine(Engine):
         while len(seen) < self.jobs and time.monotonic() < deadline:
             probes = [pool.submit(_ready, work) for _ in range(self.jobs)]
             seen.update(p.result() for p in probes)
+        self._pids = tuple(sorted(seen))
+
+    def worker_pids(self) -> tuple[int, ...]:
+        return self._pids
 
     def results(self, items: Iterable[Any]) -> Iterator[Any]:
         if self._work is None:

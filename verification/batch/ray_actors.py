@@ -32,6 +32,11 @@ class _WorkerActor:
     def ready(self) -> bool:
         return True
 
+    def pid(self) -> int:
+        import os
+
+        return os.getpid()
+
     def run(self, item: Any) -> Any:
         return self.worker.run(item)
 
@@ -103,6 +108,10 @@ class RayEngine(Engine):
                     yield work.lost(item, f"Ray actor died ({type(exc).__name__})")
                     if self._actors[slot] is actor:  # replace it once, not per lost item
                         self._actors[slot] = self._actor_class.remote(work)
+
+    def worker_pids(self) -> tuple[int, ...]:
+        """The actors' process ids (on their own nodes)."""
+        return tuple(self._ray.get([actor.pid.remote() for actor in self._actors]))
 
     def round_trip_s(self, count: int) -> float:
         """The median round trip [s] of ``count`` empty calls to the first actor (Ray's

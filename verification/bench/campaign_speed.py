@@ -13,7 +13,7 @@ aside): a row whose records differ from the one-worker run's is flagged.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from verification.batch.engine import Engine, EngineKind, make_engine
 from verification.batch.ray_actors import RayEngine
@@ -31,7 +31,8 @@ RAY_PINGS = 200
 @dataclass(frozen=True)
 class CampaignRun:
     """One engine's run: ``tasks`` planned and verified in ``elapsed_s`` after a start-up of
-    ``start_up_s`` [s]; ``same_records`` whether they equal the one-worker run's."""
+    ``start_up_s`` [s]; ``same_records`` whether they equal the one-worker run's; ``cpu_s``
+    the CPU time its workers used meanwhile [s] (None when it cannot be read)."""
 
     engine: str
     jobs: int
@@ -42,17 +43,24 @@ class CampaignRun:
     refused: int
     violations: int
     crashed: int
+    cpu_s: float | None = None
 
     @property
     def tasks_per_s(self) -> float:
         return self.tasks / self.elapsed_s if self.elapsed_s > 0.0 else float("nan")
+
+    @property
+    def cpu_share(self) -> float | None:
+        """The workers' CPU time per wall second (at most ``jobs``; well below it on a
+        machine whose cores are busy with other work)."""
+        return None if self.cpu_s is None else self.cpu_s / self.elapsed_s
 
     def to_dict(self) -> dict:
         return {"engine": self.engine, "jobs": self.jobs, "tasks": self.tasks,
                 "start_up_s": self.start_up_s, "elapsed_s": self.elapsed_s,
                 "tasks_per_s": self.tasks_per_s, "same_records": self.same_records,
                 "refused": self.refused, "violations": self.violations,
-                "crashed": self.crashed}
+                "crashed": self.crashed, "cpu_s": self.cpu_s, "cpu_share": self.cpu_share}
 
 
 @dataclass(frozen=True)
@@ -93,6 +101,23 @@ ROUND_TASKS = 10
 ENGINES = ((EngineKind.LOCAL, 1), (EngineKind.LOCAL, 2), (EngineKind.RAY, 2))
 
 
+def process_cpu_s(pids: tuple[int, ...]) -> float | None:
+    """The CPU time [s] (user + system) the processes have used so far, from Linux's
+    /proc (None when any of them cannot be read there: another OS, a remote node)."""
+    import os
+
+    ticks = os.sysconf("SC_CLK_TCK")
+    total = 0.0
+    for pid in pids:
+        try:
+            with open(f"/proc/{pid}/stat") as stream:
+                fields = stream.read().rsplit(")", 1)[1].split()
+        except OSError:
+            return None
+        total += (int(fields[11]) + int(fields[12])) / ticks  # utime, stime
+    return total if pids else None
+
+
 def _deterministic(records: list[TaskRecord]) -> dict[int, dict]:
     return {r.seed: r.deterministic_fields() for r in records}
 
@@ -128,19 +153,34 @@ def _close(engines: dict[str, tuple[Engine, float]]) -> None:
         engine.close()
 
 
+@dataclass
+class _Tally:
+    """One engine's measured wall time [s], its workers' CPU time [s] (None: unknown) and
+    its records, summed over the rounds."""
+
+    elapsed_s: float = 0.0
+    cpu_s: float | None = 0.0
+    records: list[TaskRecord] = field(default_factory=list)
+
+
 def _interleaved(engines: dict[str, tuple[Engine, float]], settings: CampaignSettings
-                 ) -> dict[str, tuple[float, list[TaskRecord]]]:
-    """Each engine's wall time [s] over every round and its records."""
+                 ) -> dict[str, _Tally]:
+    """Each engine's wall and CPU time over every round, and its records."""
     tasks = list(campaign_tasks(settings))
     names = list(engines)
-    out: dict[str, tuple[float, list[TaskRecord]]] = {name: (0.0, []) for name in names}
+    pids = {name: engines[name][0].worker_pids() for name in names}
+    out = {name: _Tally() for name in names}
     for k, first in enumerate(range(0, len(tasks), ROUND_TASKS)):
         chunk = tasks[first:first + ROUND_TASKS]
         for name in names[k % len(names):] + names[:k % len(names)]:
+            tally = out[name]
+            cpu_before = process_cpu_s(pids[name])
             begin = time.perf_counter()
-            records = list(engines[name][0].results(chunk))
-            elapsed, kept = out[name]
-            out[name] = (elapsed + time.perf_counter() - begin, kept + records)
+            tally.records.extend(engines[name][0].results(chunk))
+            tally.elapsed_s += time.perf_counter() - begin
+            cpu_after = process_cpu_s(pids[name])
+            tally.cpu_s = (None if tally.cpu_s is None or cpu_before is None
+                           or cpu_after is None else tally.cpu_s + cpu_after - cpu_before)
     return out
 
 
@@ -162,14 +202,15 @@ def campaign_speed(session: BenchSession) -> CampaignSpeed | None:
             round_trip = ray[0].round_trip_s(RAY_PINGS)
     finally:
         _close(engines)
-    reference = _deterministic(measured["local1"][1])
+    reference = _deterministic(measured["local1"].records)
     runs = []
-    for name, (elapsed, records) in measured.items():
+    for name, tally in measured.items():
         engine, start_up = engines[name]
-        statuses = [r.status for r in records]
+        statuses = [r.status for r in tally.records]
         runs.append(CampaignRun(
-            name.rstrip("0123456789"), engine.jobs, len(records), start_up, elapsed,
-            _deterministic(records) == reference, statuses.count(TaskStatus.REFUSED),
-            sum(r.verdict is Verdict.FAIL for r in records),
-            statuses.count(TaskStatus.CRASHED)))
+            name.rstrip("0123456789"), engine.jobs, len(tally.records), start_up,
+            tally.elapsed_s, _deterministic(tally.records) == reference,
+            statuses.count(TaskStatus.REFUSED),
+            sum(r.verdict is Verdict.FAIL for r in tally.records),
+            statuses.count(TaskStatus.CRASHED), tally.cpu_s))
     return CampaignSpeed(tuple(runs), round_trip, ray_error)

@@ -5,7 +5,12 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-from verification.bench.campaign_speed import CampaignRun, CampaignSpeed, campaign_speed
+from verification.bench.campaign_speed import (
+    CampaignRun,
+    CampaignSpeed,
+    campaign_speed,
+    process_cpu_s,
+)
 from verification.bench.config import BenchConfig
 
 
@@ -20,6 +25,7 @@ def test_local_rows_agree_and_give_a_speedup():
     assert one is not None and two is not None
     assert one.tasks == two.tasks == 3 and two.same_records and one.crashed == 0
     assert speed.local_speedup == two.tasks_per_s / one.tasks_per_s
+    assert one.cpu_s is not None and two.cpu_s is not None and two.cpu_s > 0.0
     assert speed.ray_overhead_per_task_s is None and "campaign_ray" in speed.ray_error
 
 
@@ -34,3 +40,17 @@ def test_ray_overhead_is_the_wall_time_per_task_difference():
     rows = (CampaignRun("local", 2, 10, 5.0, 4.0, True, 0, 0, 0),
             CampaignRun("ray", 2, 10, 9.0, 5.0, True, 0, 0, 0))
     assert abs(CampaignSpeed(rows).ray_overhead_per_task_s - 0.1) < 1e-12
+
+
+def test_process_cpu_time_grows_with_work_and_is_none_for_no_process():
+    """This process's CPU time grows by about the CPU a busy loop spends; a process id
+    that does not exist gives None."""
+    import os
+    import time
+
+    before, clock = process_cpu_s((os.getpid(),)), time.process_time()
+    while time.process_time() - clock < 0.3:
+        pass
+    after = process_cpu_s((os.getpid(),))
+    assert before is not None and after is not None and after - before >= 0.2
+    assert process_cpu_s((2**22 + 12345,)) is None
