@@ -10,6 +10,7 @@ new pool takes over the ones still in flight and the rest.
 from __future__ import annotations
 
 import multiprocessing
+import os
 import time
 from collections.abc import Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -17,6 +18,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from verification.batch.engine import IN_FLIGHT_PER_WORKER, Engine, Work, run_item, worker_for
+from verification.errors import VerificationError
 
 # How long to wait for every worker to answer after start-up [s] (Drake's import and the
 # planners' compilation take a few seconds each on a loaded machine).
@@ -30,8 +32,6 @@ def _build_worker(work: Work) -> None:
 
 def _ready(work: Work) -> int:
     """A worker's answer once its state is built: its process id."""
-    import os
-
     worker_for(work)
     time.sleep(0.05)  # hold the worker briefly, so each start-up probe reaches another one
     return os.getpid()
@@ -51,7 +51,7 @@ class LocalEngine(Engine):
         self._work = work
         if self.jobs == 1:
             worker_for(work)
-            self._pids = (_ready(work),)
+            self._pids = (os.getpid(),)
         else:
             self._pool = self._new_pool(work)
             self._await_workers(self._pool, work)
@@ -75,7 +75,7 @@ class LocalEngine(Engine):
 
     def results(self, items: Iterable[Any]) -> Iterator[Any]:
         if self._work is None:
-            raise RuntimeError("LocalEngine.results before start")  # a programming error
+            raise VerificationError("LocalEngine.results before start()", name="engine")
         work = self._work
         if self._pool is None:
             for item in items:

@@ -80,7 +80,7 @@ class RayEngine(Engine):
 
     def results(self, items: Iterable[Any]) -> Iterator[Any]:
         if self._work is None:
-            raise RuntimeError("RayEngine.results before start")  # a programming error
+            raise VerificationError("RayEngine.results before start()", name="engine")
         ray, work = self._ray, self._work
         source = iter(items)
         pending: dict[Any, tuple[int, Any, Any]] = {}  # object ref -> (slot, actor, item)
