@@ -19,23 +19,27 @@ from verification.inputs.parts import ReadOptions, TrajectoryPart
 
 @dataclass(frozen=True)
 class ExchangeFormat:
-    """One format: its ``TrajectoryFormat`` value, its recognisers, its reader and, for a
-    text format, its parser of text already read (None for a bag, read by path)."""
+    """One format: its ``TrajectoryFormat`` value, its recognisers, its reader, for a text
+    format its parser of text already read (None for a bag, read by path), and the file
+    suffixes a directory search picks up (lower case, with the dot)."""
 
     name: str
     recognises_path: Callable[[Path], bool]
     recognises_text: Callable[[str], bool]
     read: Callable[[str | Path, ReadOptions], tuple[TrajectoryPart, ...]]
     parse: Callable[[str, str, ReadOptions], tuple[TrajectoryPart, ...]] | None = None
+    suffixes: tuple[str, ...] = ()
 
 
 EXCHANGE_FORMATS = (
     ExchangeFormat("rosbag", rosbag.recognises_path, rosbag.recognises_text,
-                   rosbag.read_rosbag),
+                   rosbag.read_rosbag, suffixes=rosbag.STORAGE_SUFFIXES),
     ExchangeFormat("ros-yaml", ros_yaml.recognises_path, ros_yaml.recognises_text,
-                   ros_yaml.read_ros_yaml, ros_yaml.parse_ros_yaml),
+                   ros_yaml.read_ros_yaml, parse=ros_yaml.parse_ros_yaml,
+                   suffixes=(".yaml", ".yml")),
     ExchangeFormat("urscript", urscript.recognises_path, urscript.recognises_text,
-                   urscript.read_urscript, urscript.parse_urscript),
+                   urscript.read_urscript, parse=urscript.parse_urscript,
+                   suffixes=urscript.SCRIPT_SUFFIXES),
 )
 
 
@@ -53,3 +57,8 @@ def recognised_by_path(path: str | Path) -> str | None:
 def recognised_by_text(text: str) -> str | None:
     """The name of the format ``text`` is, or None."""
     return next((f.name for f in EXCHANGE_FORMATS if f.recognises_text(text)), None)
+
+
+def exchange_suffixes() -> tuple[str, ...]:
+    """Every exchange format's file suffixes (a bag folder is found by its metadata.yaml)."""
+    return tuple(suffix for f in EXCHANGE_FORMATS for suffix in f.suffixes)
