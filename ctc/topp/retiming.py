@@ -20,7 +20,6 @@ them.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,6 +27,7 @@ import numpy as np
 from ctc.core.path import JointPath
 from ctc.core.spec import ConstraintSpec
 from ctc.errors import RetimingInfeasibleError
+from ctc.topp import kernels
 from ur5e.model import UR5eModel
 
 ALPHA_EPS = 1e-12
@@ -163,18 +163,10 @@ def _first_positive_crossing(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.
 
 def maximum_velocity_curve(rows: PathRows, lines: tuple[np.ndarray, ...]) -> np.ndarray:
     """Largest b (N+1,) at each point with a non-empty sddot interval, from b = 0 upward."""
-    lp, lq, lr, up, uq, ur = lines
-    moving = np.isfinite(lp)
+    moving = np.isfinite(lines[0])
     # pairs (lower j, upper m): (lp_j - up_m) + (lq_j - uq_m) b + (lr_j - ur_m) sqrt(b) <= 0
-    A = lq[:, :, None] - uq[:, None, :]
-    B = lr[:, :, None] - ur[:, None, :]
-    C = lp[:, :, None] - up[:, None, :]
-    valid = moving[:, :, None] & moving[:, None, :]
-    C = np.where(valid, C, -1.0)
-    A = np.where(valid, A, 0.0)
-    B = np.where(valid, B, 0.0)
-    x = _first_positive_crossing(A, B, C)
-    b_pairs = np.min(x.reshape(x.shape[0], -1), axis=1) ** 2
+    b_pairs = kernels.pairwise_speed_limit(
+        *(np.ascontiguousarray(x, dtype=float) for x in lines))
     # rows with alpha = 0: lo + kappa sqrt(b) <= beta b <= hi - kappa sqrt(b)
     still = ~moving
     b_still = np.full(rows.s.shape, INF)
@@ -195,7 +187,8 @@ def backward_pass(rows: PathRows, lines: tuple[np.ndarray, ...], mvc: np.ndarray
     At point k, each lower bound line p + q b + r sqrt(b) must not exceed the deceleration
     that still lands under K[k+1]: (K[k+1] - b) / (2 ds). That is a quadratic in sqrt(b)
     opening upward, whose positive root bounds b. Lines that cannot bind even for
-    K[k+1] = 0 are dropped first (vectorised), so the sequential loop stays short.
+    K[k+1] = 0 are dropped first (vectorised); the sequential sweep is compiled
+    (:func:`ctc.topp.kernels.backward_sweep`).
     """
     s = rows.s
     lp, lq, lr = lines[0], lines[1], lines[2]
@@ -210,42 +203,10 @@ def backward_pass(rows: PathRows, lines: tuple[np.ndarray, ...], mvc: np.ndarray
     x_stop = _first_positive_crossing(np.where(finite, A, 1.0), np.where(finite, lr[:-1], 0.0),
                                       np.where(finite, lp[:-1], -1.0))
     binding = finite & (x_stop**2 < mvc[:-1, None])
-    offsets = np.concatenate([[0], np.cumsum(binding.sum(axis=1))]).tolist()
-    a_sel, r_sel, p_sel = (x[binding].tolist() for x in (A, lr[:-1], lp[:-1]))
-    K = np.empty(N + 1)
-    K[N] = min(b_end, mvc[N])
-    k_next = K[N]
-    mvc_list = mvc.tolist()
-    inv_list = inv2d.tolist()
-    for k in range(N - 1, -1, -1):
-        best = mvc_list[k]
-        reach = k_next * inv_list[k]
-        for i in range(offsets[k], offsets[k + 1]):
-            a, r, p = a_sel[i], r_sel[i], p_sel[i]
-            c = p - reach
-            if c >= 0.0:
-                best = 0.0
-                break
-            x = _first_crossing_scalar(a, r, c)
-            if x * x < best:
-                best = x * x
-        K[k] = best
-        k_next = best
-    return K
-
-
-def _first_crossing_scalar(a: float, b: float, c: float) -> float:
-    """Scalar :func:`_first_positive_crossing` for c < 0 (the backward pass's hot loop)."""
-    if a > 0.0:
-        root = math.sqrt(b * b - 4.0 * a * c)
-        return (-2.0 * c) / (b + root) if b >= 0.0 else (root - b) / (2.0 * a)
-    if a == 0.0:
-        return -c / b if b > 0.0 else math.inf
-    disc = b * b - 4.0 * a * c
-    if disc < 0.0 or b <= 0.0:
-        return math.inf  # opens downward: both roots negative or none
-    root = math.sqrt(disc)
-    return (-b + root) / (2.0 * a) if b > 0.0 else math.inf
+    return kernels.backward_sweep(A, np.ascontiguousarray(lr[:-1]),
+                                  np.ascontiguousarray(lp[:-1]), binding,
+                                  np.ascontiguousarray(mvc, dtype=float), inv2d,
+                                  float(min(b_end, mvc[N])))
 
 
 def forward_pass(rows: PathRows, lines: tuple[np.ndarray, ...], K: np.ndarray,
@@ -255,42 +216,23 @@ def forward_pass(rows: PathRows, lines: tuple[np.ndarray, ...], K: np.ndarray,
     Each interval's acceleration also respects every row at the interval's far end, where
     b has grown to b + 2 ds sddot (exact in y = sqrt(b_next): each row is a quadratic in y),
     so acceleration phases do not overshoot between grid points, e.g. under the derated
-    bound, which tightens as the speed grows. Raises RetimingInfeasibleError where even the
+    bound, which tightens as the speed grows. On the controllable boundary or the maximum
+    velocity curve the interval shrinks to a point and rounding can put the step just below
+    the lower bound; it is never put past it. The sweep is compiled
+    (:func:`ctc.topp.kernels.forward_sweep`). Raises RetimingInfeasibleError where even the
     largest allowed acceleration is below the lower bound.
     """
     s = rows.s
     N = s.size - 1
-    up, uq, ur = lines[3], lines[4], lines[5]
     if b_start > K[0] * (1 + 1e-9) + 1e-12:
         raise RetimingInfeasibleError(
             f"the start path speed^2 {b_start:.6g} exceeds the controllable {K[0]:.6g}", s[0])
-    finite = np.isfinite(up[:-1])
-    offsets = np.concatenate([[0], np.cumsum(finite.sum(axis=1))]).tolist()
-    p_sel, q_sel, r_sel = (x[:-1][finite].tolist() for x in (up, uq, ur))
-    far = _far_end_rows(rows)
-    lower = _line_table(lines[0][:-1], lines[1][:-1], lines[2][:-1])
-    delta = np.diff(s).tolist()
-    K_list = K.tolist()
-    b = [min(b_start, K_list[0])]
-    sdd = []
-    sqrt = math.sqrt
-    for k in range(N):
-        bk = b[k]
-        root = sqrt(bk)
-        a = (K_list[k + 1] - bk) / (2.0 * delta[k])
-        for i in range(offsets[k], offsets[k + 1]):
-            upper = p_sel[i] + q_sel[i] * bk + r_sel[i] * root
-            if upper < a:
-                a = upper
-        if a > 0.0:
-            a = _respect_far_end(far, k, bk, a, delta[k])
-        # On the controllable boundary or the maximum velocity curve the interval shrinks to
-        # a point and rounding can put the step just below the lower bound; never past it.
-        a = max(a, _lower_bound(lower, k, bk, root))
-        sdd.append(a)
-        nxt = bk + 2.0 * delta[k] * a
-        b.append(nxt if nxt > 0.0 else 0.0)
-    b_arr, sdd_arr = np.array(b), np.array(sdd)
+    delta = np.diff(s)
+    contiguous = [np.ascontiguousarray(x, dtype=float) for x in (
+        *lines[3:], *lines[:3], rows.alpha, rows.beta, rows.lo, rows.hi, rows.kappa)]
+    b_arr, sdd_arr = kernels.forward_sweep(*contiguous, delta,
+                                           np.ascontiguousarray(K, dtype=float),
+                                           float(b_start))
     if b_arr[N] > K[N]:
         # rounding in b + 2 ds a can leave the end a hair above its target (e.g. 2e-16
         # instead of rest); land exactly, keeping the last interval's acceleration consistent
@@ -298,68 +240,6 @@ def forward_pass(rows: PathRows, lines: tuple[np.ndarray, ...], K: np.ndarray,
         sdd_arr[N - 1] = (b_arr[N] - b_arr[N - 1]) / (2.0 * delta[N - 1])
     _check_lower_bounds(rows, lines, b_arr, sdd_arr)
     return b_arr, sdd_arr
-
-
-def _line_table(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> tuple[list, ...]:
-    """Finite bound lines p + q b + r sqrt(b) per grid point as flat Python lists."""
-    finite = np.isfinite(p)
-    offsets = np.concatenate([[0], np.cumsum(finite.sum(axis=1))]).tolist()
-    return (offsets, p[finite].tolist(), q[finite].tolist(), r[finite].tolist())
-
-
-def _lower_bound(table: tuple[list, ...], k: int, b: float, root: float) -> float:
-    """The largest lower bound on sddot at grid point k and b (-inf if none)."""
-    offsets, p, q, r = table
-    best = -math.inf
-    for i in range(offsets[k], offsets[k + 1]):
-        value = p[i] + q[i] * b + r[i] * root
-        if value > best:
-            best = value
-    return best
-
-
-def _far_end_rows(rows: PathRows) -> tuple[list, ...]:
-    """Per interval k, the rows of point k+1 as Python lists (alpha, beta, lo, hi, kappa)."""
-    moving = np.abs(rows.alpha[1:]) > ALPHA_EPS
-    offsets = np.concatenate([[0], np.cumsum(moving.sum(axis=1))]).tolist()
-    cols = [x[1:][moving].tolist() for x in (rows.alpha, rows.beta, rows.lo, rows.hi,
-                                              rows.kappa)]
-    return (offsets, *cols)
-
-
-def _respect_far_end(far: tuple[list, ...], k: int, b: float, a: float, ds: float) -> float:
-    """Lower ``a`` until every row holds at the far end of interval k.
-
-    With y = sqrt(b + 2 ds a): alpha a + beta y^2 = A y^2 + C0, A = alpha/(2ds) + beta,
-    C0 = -alpha b/(2ds); the two sides of a row are quadratics in y.
-    """
-    offsets, alpha, beta, lo, hi, kappa = far
-    y = math.sqrt(max(b + 2.0 * ds * a, 0.0))
-    inv = 0.5 / ds
-    for i in range(offsets[k], offsets[k + 1]):
-        A = alpha[i] * inv + beta[i]
-        C0 = -alpha[i] * b * inv
-        # The side of the row that accelerating harder pushes against: with A > 0 that is
-        # the upper side, A y^2 + kappa y + C0 - hi <= 0; with A < 0 the lower side,
-        # -A y^2 + kappa y + lo - C0 <= 0. (Braking is the backward pass's business.)
-        qa, qc = (A, C0 - hi[i]) if A > 0.0 else (-A, lo[i] - C0)
-        if qa * y * y + kappa[i] * y + qc > 1e-12 * (1.0 + abs(qc)):
-            y = _largest_feasible_below(qa, kappa[i], qc, y)
-    return (y * y - b) * inv
-
-
-def _largest_feasible_below(a: float, b: float, c: float, y: float) -> float:
-    """The largest y' < y with a y'^2 + b y' + c <= 0 (y itself violates it); y if none."""
-    if a == 0.0:
-        return -c / b if b > 0.0 and -c / b >= 0.0 else y
-    disc = b * b - 4.0 * a * c
-    if disc < 0.0:
-        return y
-    sq = math.sqrt(disc)
-    r1, r2 = sorted(((-b - sq) / (2.0 * a), (-b + sq) / (2.0 * a)))
-    # a > 0: positive outside [r1, r2], so y > r2 and r2 is the answer; a < 0: y in (r1, r2)
-    candidate = r2 if a > 0.0 else r1
-    return max(candidate, 0.0) if candidate < y else y
 
 
 def _check_lower_bounds(rows: PathRows, lines: tuple[np.ndarray, ...], b: np.ndarray,

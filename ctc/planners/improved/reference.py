@@ -192,6 +192,21 @@ def path_time_estimates(task: ReferenceTask, durations_s: np.ndarray,
     return total * (1.0 + POSITION_PENALTY * excess)
 
 
+def path_time_estimates_compiled(task: ReferenceTask, durations_s: np.ndarray,
+                                 velocities: np.ndarray, spec: ConstraintSpec,
+                                 samples_per_segment: int) -> np.ndarray:
+    """(P,) :func:`path_time_estimates` by the compiled kernel (the QPSO's hot path)."""
+    from ctc.planners.improved.kernels import path_time_kernel
+
+    c = segment_coefficients(task, durations_s, velocities)
+    return path_time_kernel(
+        np.ascontiguousarray(c), np.ascontiguousarray(durations_s, dtype=float),
+        np.linspace(0.0, 1.0, samples_per_segment), spec.velocity_max_rad_s,
+        spec.acceleration_max_rad_s2, spec.velocity_derating_per_s,
+        bool(np.any(task.start_velocity_rad_s)), bool(np.any(task.end_velocity_rad_s)),
+        spec.position_min_rad, spec.position_max_rad, POSITION_PENALTY)
+
+
 def _regular_tangent(candidates: tuple[np.ndarray, ...], chord: np.ndarray, h: float,
                      ) -> np.ndarray:
     """The first nonzero candidate direction, at the chord's average speed |chord| / h."""

@@ -28,7 +28,7 @@ from ctc.planners.improved.qpso import SwarmResult, minimize
 from ctc.planners.improved.reference import (
     ReferenceTask,
     critical_durations,
-    path_time_estimates,
+    path_time_estimates_compiled,
     reference_path,
     split_at_stops,
 )
@@ -112,7 +112,7 @@ def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: Improved
 
 def _objective(box: SearchBox, spec: ConstraintSpec, config: ImprovedCtcConfig) -> Objective:
     """The swarm's objective (P,) of particles X (P, D), as ``config.objective`` says."""
-    measure = (path_time_estimates if config.objective is ReferenceObjective.PATH_TIME
+    measure = (path_time_estimates_compiled if config.objective is ReferenceObjective.PATH_TIME
                else critical_durations)
 
     def objective(X: np.ndarray) -> np.ndarray:
