@@ -127,7 +127,9 @@ class ArcLength:
         return float(self._cumulative[-1])
 
     def _speed(self, s: np.ndarray) -> np.ndarray:
-        return np.linalg.norm(self.path.evaluate(s, 1), axis=1)
+        """||q'(s)|| (K,) at path coordinates s inside the path (compiled)."""
+        return polynomial.speed(self.path.breaks, self.path.coefficients,
+                                np.clip(s, self.path.breaks[0], self.path.s_end))
 
     def _integrate(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         half = 0.5 * (b - a)

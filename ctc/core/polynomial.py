@@ -64,7 +64,33 @@ def segment_index(breaks: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 def evaluate(breaks: np.ndarray, coefficients: np.ndarray, x: np.ndarray,
              order: int = 0) -> np.ndarray:
-    """Values (len(x), n) of the ``order``-th derivative at points x (1-D, in range)."""
+    """Values (len(x), n) of the ``order``-th derivative at points x (1-D, in range).
+
+    Compiled (:func:`ctc.core.kernels.evaluate_kernel`); :func:`evaluate_reference` is the
+    numpy form it is tested against.
+    """
+    from ctc.core.kernels import evaluate_kernel
+
+    return evaluate_kernel(_floats(breaks), _floats(coefficients),
+                           _floats(np.asarray(x).reshape(-1)), int(order))
+
+
+def speed(breaks: np.ndarray, coefficients: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """(len(x),) norm of the first derivative at points x (1-D, in range), compiled."""
+    from ctc.core.kernels import speed_kernel
+
+    return speed_kernel(_floats(breaks), _floats(coefficients),
+                        _floats(np.asarray(x).reshape(-1)))
+
+
+def _floats(a: np.ndarray) -> np.ndarray:
+    """A C-contiguous float64 view (a copy only when needed) for the kernels."""
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def evaluate_reference(breaks: np.ndarray, coefficients: np.ndarray, x: np.ndarray,
+                       order: int = 0) -> np.ndarray:
+    """numpy reference of :func:`evaluate`: derivative coefficients, then Horner."""
     c = derivative_coefficients(coefficients, order) if order else coefficients
     idx = segment_index(breaks, x)
     local = x - breaks[idx]

@@ -1,0 +1,32 @@
+"""The compiled piecewise polynomial evaluation against its numpy reference."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ctc.core import polynomial
+
+
+@pytest.mark.parametrize("seed", (0, 5, 77))
+@pytest.mark.parametrize("degree", (0, 3, 5))
+def test_evaluate_matches_reference(seed: int, degree: int) -> None:
+    """Every derivative order (past the degree too) equals the numpy Horner to 1e-9."""
+    rng = np.random.default_rng(seed)
+    breaks = np.cumsum(np.concatenate([[-0.3], rng.uniform(0.05, 1.0, 9)]))
+    c = rng.standard_normal((9, degree + 1, 4))
+    x = np.concatenate([rng.uniform(breaks[0], breaks[-1], 300), breaks])
+    for order in range(degree + 2):
+        np.testing.assert_allclose(polynomial.evaluate(breaks, c, x, order),
+                                   polynomial.evaluate_reference(breaks, c, x, order),
+                                   rtol=1e-9, atol=1e-12)
+
+
+def test_speed_matches_norm_of_derivative() -> None:
+    """The compiled speed is the norm of the reference first derivative."""
+    rng = np.random.default_rng(3)
+    breaks = np.linspace(0.0, 2.0, 6)
+    c = rng.standard_normal((5, 6, 6))
+    x = rng.uniform(0.0, 2.0, 200)
+    expected = np.linalg.norm(polynomial.evaluate_reference(breaks, c, x, 1), axis=1)
+    np.testing.assert_allclose(polynomial.speed(breaks, c, x), expected, rtol=1e-9, atol=0.0)
