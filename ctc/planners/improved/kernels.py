@@ -144,6 +144,54 @@ def _position_excess(q: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
 
 
 @kernel
+def _quintic_segments(q: np.ndarray, v: np.ndarray, a_start: np.ndarray, a_end: np.ndarray,
+                      T: np.ndarray, c: np.ndarray) -> None:
+    """Quintic coefficients c (M, 6, n) of one reference (as ``segment_coefficients``).
+
+    Waypoints q (M+1, n), velocities v (M+1, n), durations T (M,); the waypoint
+    accelerations are the boundary ones at the ends and central differences inside.
+    """
+    M, n = T.size, q.shape[1]
+    for m in range(M):
+        h = T[m]
+        for d in range(n):
+            if m == 0:
+                a0 = a_start[d]
+            else:
+                a0 = (v[m + 1, d] - v[m - 1, d]) / (T[m - 1] + T[m])
+            if m == M - 1:
+                a1 = a_end[d]
+            else:
+                a1 = (v[m + 2, d] - v[m, d]) / (T[m] + T[m + 1])
+            p0, v0, p1, v1 = q[m, d], v[m, d], q[m + 1, d], v[m + 1, d]
+            dp = p1 - p0 - v0 * h - 0.5 * a0 * h**2
+            dv = v1 - v0 - a0 * h
+            da = a1 - a0
+            c[m, 0, d] = p0
+            c[m, 1, d] = v0
+            c[m, 2, d] = 0.5 * a0
+            c[m, 3, d] = (10.0 * dp - 4.0 * dv * h + 0.5 * da * h**2) / h**3
+            c[m, 4, d] = (-15.0 * dp + 7.0 * dv * h - da * h**2) / h**4
+            c[m, 5, d] = (6.0 * dp - 3.0 * dv * h + 0.5 * da * h**2) / h**5
+
+
+@kernel
+def swarm_path_time_kernel(q: np.ndarray, velocities: np.ndarray, a_start: np.ndarray,
+                           a_end: np.ndarray, durations: np.ndarray, tau: np.ndarray,
+                           vmax: np.ndarray, a0: np.ndarray, kd: np.ndarray,
+                           start_moving: bool, end_moving: bool, position_min: np.ndarray,
+                           position_max: np.ndarray, penalty: float) -> np.ndarray:
+    """(P,) :func:`path_time_kernel` from waypoints q (M+1, n), velocities (P, M+1, n) and
+    durations (P, M): the quintic coefficients are built in the same loop."""
+    P, M, n = durations.shape[0], durations.shape[1], q.shape[1]
+    c = np.empty((P, M, 6, n))
+    for p in range(P):
+        _quintic_segments(q, velocities[p], a_start, a_end, durations[p], c[p])
+    return path_time_kernel(c, durations, tau, vmax, a0, kd, start_moving, end_moving,
+                            position_min, position_max, penalty)
+
+
+@kernel
 def path_time_kernel(c: np.ndarray, durations: np.ndarray, tau: np.ndarray,
                      vmax: np.ndarray, a0: np.ndarray, kd: np.ndarray, start_moving: bool,
                      end_moving: bool, position_min: np.ndarray, position_max: np.ndarray,
@@ -177,6 +225,8 @@ def warm_up() -> None:
     """Compile the objective kernel on a two-particle, two-segment swarm."""
     rng = np.random.default_rng(0)
     ones = np.ones(6)
-    path_time_kernel(rng.standard_normal((2, 2, 6, 6)), np.ones((2, 2)),
-                     np.linspace(0.0, 1.0, 4), ones, ones, 0.1 * ones, False, False,
-                     -2.0 * ones, 2.0 * ones, 1e3)
+    ones.flags.writeable = False  # the spec's limit vectors are read-only
+    swarm_path_time_kernel(rng.standard_normal((3, 6)), rng.standard_normal((2, 3, 6)),
+                           np.zeros(6), np.zeros(6), np.ones((2, 2)),
+                           np.linspace(0.0, 1.0, 4), ones, ones, ones, False, False,
+                           -2.0 * ones, 2.0 * ones, 1e3)

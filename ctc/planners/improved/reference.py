@@ -196,11 +196,14 @@ def path_time_estimates_compiled(task: ReferenceTask, durations_s: np.ndarray,
                                  velocities: np.ndarray, spec: ConstraintSpec,
                                  samples_per_segment: int) -> np.ndarray:
     """(P,) :func:`path_time_estimates` by the compiled kernel (the QPSO's hot path)."""
-    from ctc.planners.improved.kernels import path_time_kernel
+    from ctc.planners.improved.kernels import swarm_path_time_kernel
 
-    c = segment_coefficients(task, durations_s, velocities)
-    return path_time_kernel(
-        np.ascontiguousarray(c), np.ascontiguousarray(durations_s, dtype=float),
+    return swarm_path_time_kernel(
+        np.ascontiguousarray(task.waypoints_rad, dtype=float),
+        np.ascontiguousarray(velocities, dtype=float),
+        np.ascontiguousarray(task.start_acceleration_rad_s2, dtype=float),
+        np.ascontiguousarray(task.end_acceleration_rad_s2, dtype=float),
+        np.ascontiguousarray(durations_s, dtype=float),
         np.linspace(0.0, 1.0, samples_per_segment), spec.velocity_max_rad_s,
         spec.acceleration_max_rad_s2, spec.velocity_derating_per_s,
         bool(np.any(task.start_velocity_rad_s)), bool(np.any(task.end_velocity_rad_s)),

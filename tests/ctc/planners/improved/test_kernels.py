@@ -33,8 +33,9 @@ def test_path_time_kernel_matches_numpy(table2_derated: ConstraintSpec, seed: in
     rng = np.random.default_rng(seed)
     waypoints = TABLE1.positions_rad + 0.3 * rng.standard_normal(TABLE1.positions_rad.shape)
     end_velocity = 0.2 * rng.standard_normal(6) if moving_ends else np.zeros(6)
-    zero = np.zeros(6)
-    task = ReferenceTask(waypoints, end_velocity, end_velocity, zero, zero)
+    end_acceleration = 0.5 * rng.standard_normal(6) if moving_ends else np.zeros(6)
+    task = ReferenceTask(waypoints, end_velocity, -end_velocity, end_acceleration,
+                         -end_acceleration)
     durations, velocities = swarm(task, table2_derated, seed)
     expected = path_time_estimates(task, durations, velocities, table2_derated, 16)
     got = path_time_estimates_compiled(task, durations, velocities, table2_derated, 16)
