@@ -73,6 +73,8 @@ def header(result: BenchResult) -> list[str]:
         f"{versions['numpy']}, drake {versions['drake']}, toppra {versions['toppra']}, "
         f"{ruckig}",
         f"load average (1 min), shared machine: {loads}",
+        f"compiled kernels warmed up (compiled or loaded from the disk cache) before timing: "
+        f"{sum((result.warm_up_s or {}).values()):.3f} s",
     ]
 
 

@@ -3,6 +3,8 @@
 Everything is measured in one process, one run, so that ratios between planners (and
 against the peers, :mod:`verification.bench.peers`) hold on a shared, noisy machine:
 
+0. **Kernel warm-up** (:func:`ctc.core.jit.warm_up`): every compiled kernel is compiled or
+   loaded from numba's disk cache first, its time reported apart from the planning times.
 1. **Planning time** (:mod:`verification.bench.timing`): one warm-up, then timed calls
    interleaved round-robin across the planners; median and p99.
 2. **Optimality** (:mod:`verification.bench.records`): the duration, its ratio to the
@@ -24,6 +26,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
+from ctc.core.jit import warm_up
 from verification.bench.config import BenchConfig
 from verification.bench.environment import Environment, environment, package_version
 from verification.bench.problems import ProblemGroup, random_tasks, single_moves, table1_problems
@@ -55,6 +58,7 @@ class BenchResult:
     verify_speed: tuple[VerifySpeedCase, ...]
     ruckig: Mapping[str, object]
     elapsed_s: float
+    warm_up_s: Mapping[str, float] | None = None
 
     def problem(self, name: str) -> ProblemRecord | None:
         return next((p for p in self.problems if p.name == name), None)
@@ -87,6 +91,7 @@ class BenchResult:
             "environment": dict(self.environment),
             "load_average": {k: list(v) for k, v in self.load_average.items()},
             "elapsed_s": self.elapsed_s,
+            "kernel_warm_up_s": dict(self.warm_up_s or {}),
             "ruckig": dict(self.ruckig),
             "lower_bound_definition": LOWER_BOUND_DEFINITION,
             "problems": [p.to_dict() for p in self.problems],
@@ -133,6 +138,9 @@ def run_bench(config: BenchConfig | None = None,
     session = BenchSession(config, progress)
     session.section("start")
     env = environment()
+    # compile (or load from numba's disk cache) every kernel before anything is timed
+    warm = warm_up()
+    session.say(f"  kernels warmed up in {sum(warm.values()):.3f} s")
     problems = _problem_records(session)
     session.section("scaling in waypoints")
     scaling = waypoint_sweep(session)
@@ -142,7 +150,7 @@ def run_bench(config: BenchConfig | None = None,
     speed = verification_speed(session)
     session.section("end")
     return BenchResult(config, env, dict(session.load_average), tuple(problems), scaling,
-                       speed, _ruckig_status(session), session.elapsed_s())
+                       speed, _ruckig_status(session), session.elapsed_s(), warm)
 
 
 __all__ = ["SCHEMA", "BenchResult", "run_bench"]

@@ -89,19 +89,47 @@ class ThetaAdaptation:
         return (r - rate) * (1.0 - math.exp(-w * self._dt)) / self._dt
 
     def descend(self, rate: float, horizon: Horizon, limits: LimitsInForce) -> float:
-        """``gradient_steps`` projected steps of Eq. 15; returns J before the first."""
-        first = math.nan
-        for m in range(self.config.gradient_steps):
-            value = self.objective(self.theta, rate, horizon, limits)
-            if m == 0:
-                first = value.cost
-            self.theta = np.minimum(np.maximum(self.theta - self._alpha * value.gradient,
-                                               self._theta_lo), self._theta_hi)
-        return first
+        """``gradient_steps`` projected steps of Eq. 15; returns J before the first.
+
+        Compiled (:func:`ctc.online.scaling_filter.kernels.adaptation_descent`).
+        """
+        from ctc.online.scaling_filter.kernels import adaptation_descent
+
+        theta, first = adaptation_descent(
+            self.theta, self.config.gradient_steps, self._alpha, self._theta_lo,
+            self._theta_hi, float(rate), self._dt, self.horizon_cycles,
+            *self._kernel_arguments(horizon, limits))
+        self.theta = theta
+        return float(first)
 
     def objective(self, theta: np.ndarray, rate: float, horizon: Horizon,
                   limits: LimitsInForce) -> ObjectiveValue:
-        """J(theta) and its analytic gradient (dJ/dr, dJ/dw) from ``rate`` under ``limits``.
+        """J(theta) and its analytic gradient (dJ/dr, dJ/dw), compiled
+        (:func:`ctc.online.scaling_filter.kernels.adaptation_objective`)."""
+        from ctc.online.scaling_filter.kernels import adaptation_objective
+
+        cost, g_r, g_w = adaptation_objective(float(theta[0]), float(theta[1]), float(rate),
+                                              self._dt, self.horizon_cycles,
+                                              *self._kernel_arguments(horizon, limits))
+        return ObjectiveValue(cost, np.array([g_r, g_w]))
+
+    def _kernel_arguments(self, horizon: Horizon, limits: LimitsInForce) -> tuple:
+        """The horizon, limits and weights as the kernels take them."""
+        cfg = self.config
+        v, a, cap = horizon
+        return (np.ascontiguousarray(v, dtype=float), np.ascontiguousarray(a, dtype=float),
+                np.ascontiguousarray(cap, dtype=float),
+                np.ascontiguousarray(limits.acceleration_rad_s2, dtype=float),
+                np.ascontiguousarray(limits.velocity_rad_s, dtype=float), self._derating,
+                self._has_derating,
+                np.array([cfg.weight_violation, cfg.weight_capacity, cfg.weight_progress,
+                          cfg.weight_bandwidth]), float(cfg.rate_max),
+                float(cfg.bandwidth_per_s))
+
+    def objective_reference(self, theta: np.ndarray, rate: float, horizon: Horizon,
+                            limits: LimitsInForce) -> ObjectiveValue:
+        """J(theta) and its analytic gradient (dJ/dr, dJ/dw) from ``rate`` under ``limits``
+        (numpy; the reference the compiled :meth:`objective` is tested against).
 
         theta moves J only through the predicted rates sigma_dot_j and path accelerations
         sigma_ddot_j, so the gradient is dJ/dsigma_dot . dsigma_dot/dtheta +
