@@ -27,6 +27,7 @@ from pydrake.multibody.tree import (
 )
 from pydrake.systems.framework import DiagramBuilder
 
+from ur5e.bounds import torque_bounds
 from ur5e.errors import InverseKinematicsError, JointVectorError, ModelError
 from ur5e.geometry import PAYLOAD_ORANGE, base_visuals, cylinder_pose, link_visuals
 from ur5e.parameters import (
@@ -216,6 +217,7 @@ class UR5eModel:
                                                handles.model_instance).body_frame()
         self._no_forces = MultibodyForces(plant)
         self._zeros = np.zeros(NUM_JOINTS)
+        self.torque_bounds = torque_bounds(handles.payload_kg, handles.payload_p_TP_m)
 
     @property
     def payload_kg(self) -> float:
@@ -295,6 +297,28 @@ class UR5eModel:
             np.atleast_2d(_joint_vector("q", q)), np.atleast_2d(_joint_vector("dq_ds", dq_ds)),
             np.atleast_2d(_joint_vector("d2q_ds2", d2q_ds2)))
         return m[0], c[0], g[0]
+
+    def path_dynamics_terms_batch(self, q: np.ndarray, dq_ds: np.ndarray,
+                                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """M(q) (K, 6, 6), the bias C(q, q') q' (K, 6) and -g-force (K, 6) at K path points.
+
+        :meth:`path_torque_coefficients_batch` is m = M q', c = M q'' + bias, g from these;
+        a caller that caches them per path point (q, q') applies any q'' afterwards.
+        """
+        plant, context = self.plant, self._context
+        K = q.shape[0]
+        M = np.empty((K, NUM_JOINTS, NUM_JOINTS))
+        bias = np.empty((K, NUM_JOINTS))
+        g = np.empty((K, NUM_JOINTS))
+        state = np.empty(2 * NUM_JOINTS)
+        for k in range(K):
+            state[:NUM_JOINTS] = q[k]
+            state[NUM_JOINTS:] = dq_ds[k]
+            plant.SetPositionsAndVelocities(context, state)
+            M[k] = plant.CalcMassMatrix(context)
+            bias[k] = plant.CalcBiasTerm(context)
+            g[k] = -plant.CalcGravityGeneralizedForces(context)
+        return M, bias, g
 
     def path_torque_coefficients_batch(
         self, q: np.ndarray, dq_ds: np.ndarray, d2q_ds2: np.ndarray

@@ -28,6 +28,7 @@ from ctc.core.path import JointPath
 from ctc.core.spec import ConstraintSpec
 from ctc.errors import RetimingInfeasibleError
 from ctc.topp import kernels
+from ctc.topp.torque_rows import PathDynamicsCache, torque_coefficients, torque_rows_needed
 from ur5e.model import UR5eModel
 
 ALPHA_EPS = 1e-12
@@ -75,11 +76,16 @@ def path_rows(path: JointPath, s: np.ndarray, spec: ConstraintSpec,
 
 def constraint_rows(s: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
                     spec: ConstraintSpec, model: UR5eModel | None, utilisation: float = 1.0,
-                    acceleration_limit_rad_s2: np.ndarray | None = None) -> PathRows:
+                    acceleration_limit_rad_s2: np.ndarray | None = None, *,
+                    torque_rows_from: float = 1.0,
+                    dynamics_cache: PathDynamicsCache | None = None) -> PathRows:
     """Rows at path coordinates s (K,) from the path's q, q', q'' there (each (K, n)).
 
     ``acceleration_limit_rad_s2`` overrides the spec's rated a_i,0 (e.g. an EKF estimate).
-    ``utilisation`` < 1 plans against that fraction of each limit.
+    ``utilisation`` < 1 plans against that fraction of each limit. Torque rows are built
+    only at points where the arm's torque bound reaches ``torque_rows_from`` of the
+    headroom (:func:`ctc.topp.torque_rows.torque_rows_needed`; inactive rows elsewhere),
+    with Drake's terms through ``dynamics_cache`` when given.
     """
     a0 = spec.acceleration_max_rad_s2 if acceleration_limit_rad_s2 is None \
         else np.asarray(acceleration_limit_rad_s2, dtype=float)
@@ -91,12 +97,14 @@ def constraint_rows(s: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarra
     kappa = [k[None, :] * speed]
     names = [f"acceleration[{j}]" for j in range(dq.shape[1])]
     if spec.torque_max_Nm is not None and model is not None:
-        m, c, g = model.path_torque_coefficients_batch(q, dq, ddq)
         tau = utilisation * spec.torque_max_Nm
+        needed = torque_rows_needed(dq, utilisation * spec.velocity_max_rad_s, a0, tau,
+                                    model.torque_bounds, torque_rows_from)
+        m, c, g = torque_coefficients(model, q, dq, ddq, needed, dynamics_cache)
         alpha.append(m)
         beta.append(c)
-        lo.append(-tau[None, :] - g)
-        hi.append(tau[None, :] - g)
+        lo.append(np.where(needed[:, None], -tau[None, :] - g, -INF))
+        hi.append(np.where(needed[:, None], tau[None, :] - g, INF))
         kappa.append(np.zeros_like(m))
         names += [f"torque[{j}]" for j in range(m.shape[1])]
     vmax = utilisation * spec.velocity_max_rad_s
@@ -172,9 +180,10 @@ def maximum_velocity_curve(rows: PathRows, lines: tuple[np.ndarray, ...]) -> np.
     b_still = np.full(rows.s.shape, INF)
     if np.any(still):
         for sign, bound in ((1.0, rows.hi), (-1.0, -rows.lo)):
-            Ab = np.where(still, sign * rows.beta, 0.0)
-            Bb = np.where(still, rows.kappa, 0.0)
-            Cb = np.where(still, -bound, -1.0)
+            side = still & np.isfinite(bound)  # an infinite side (inactive row) bounds nothing
+            Ab = np.where(side, sign * rows.beta, 0.0)
+            Bb = np.where(side, rows.kappa, 0.0)
+            Cb = np.where(side, -bound, -1.0)
             xb = _first_positive_crossing(Ab, Bb, Cb)
             b_still = np.minimum(b_still, np.min(xb, axis=1) ** 2)
     return np.minimum(np.minimum(b_pairs, b_still), rows.b_max)

@@ -21,6 +21,7 @@ from ctc.planners.improved.grid import curvature_adapted_grid
 from ctc.planners.improved.limits import torque_margin
 from ctc.topp.retiming import PathRows, TimeOptimalLaw, constraint_rows, time_optimal_grid
 from ctc.topp.smoothing import BoundaryMotion, window_offsets
+from ctc.topp.torque_rows import PathDynamicsCache
 from ur5e.model import UR5eModel
 
 
@@ -48,9 +49,13 @@ class Prepared:
 class GridRetimer:
     """Builds a path's grid problem and solves it time-optimally; errors name ``planner``."""
 
-    def __init__(self, config: ImprovedCtcConfig, planner: str) -> None:
+    def __init__(self, config: ImprovedCtcConfig, planner: str,
+                 dynamics_cache: PathDynamicsCache | None = None) -> None:
         self.config = config
         self.planner = planner
+        # Drake's terms per path point, reused while this retimer lives (one plan, or a
+        # caller's sequence of replans that passes its own cache)
+        self.dynamics_cache = dynamics_cache or PathDynamicsCache()
 
     def prepare(self, path: JointPath, boundary: dict[str, float], spec: ConstraintSpec,
                 model: UR5eModel | None, window_s: float,
@@ -72,7 +77,9 @@ class GridRetimer:
                                        self.config.grid_turn_rad)
         q, dq, ddq = arc.geometry(sigma)
         rows = constraint_rows(sigma, q, dq, ddq,
-                               torque_margin(spec, self.config.torque_utilisation), model)
+                               torque_margin(spec, self.config.torque_utilisation), model,
+                               torque_rows_from=self.config.torque_dense_from,
+                               dynamics_cache=self.dynamics_cache)
         return Prepared(arc, start, end, rows, speed_0**2, speed_e**2)
 
     def solve(self, prepared: Prepared, caps: tuple[SpeedCap, ...] = (),

@@ -1,0 +1,97 @@
+"""Torque rows of the retiming: only where torque can bind, Drake's terms computed once.
+
+**Where rows are needed.** At a path point with tangent q' (per unit of the path
+coordinate), any motion that keeps the velocity limits has sdot <= min_j v_j / |q'_j|, so
+W = sum_j |qd_j| <= ||q'||_1 sdot, and any motion that keeps the acceleration limits has
+|qdd_j| <= a_j. The arm's configuration-independent bounds (:mod:`ur5e.bounds`) then bound
+the dynamic torque |tau - g| <= D and |g| <= G there. A point whose D stays below
+``rows_from`` of the headroom tau_max - G on every joint can neither bind a torque limit nor
+come near it, so it gets no torque rows (inactive rows: alpha = beta = 0, bounds +-inf, which
+every pass ignores) and Drake is not asked about it. The planners' final checks still
+evaluate the torque of the finished trajectory through Drake.
+
+**Reuse.** :class:`PathDynamicsCache` keeps Drake's M(q), bias C(q, q') q' and gravity per
+path point (q, q') it has seen, so retiming the same stretch of a path again (repair rounds,
+jerk windows, a replan along the unchanged part of a path) does not call Drake again.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ur5e.bounds import TorqueBounds
+from ur5e.model import UR5eModel
+
+CACHE_POINTS = 50_000  # entries kept before the cache starts afresh (bounded memory)
+
+
+class PathDynamicsCache:
+    """Drake's M, bias and gravity terms per path point (q, q'), for one arm model."""
+
+    def __init__(self, max_points: int = CACHE_POINTS) -> None:
+        self._store: dict[tuple[int, bytes], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._max_points = max_points
+        self.hits = 0
+        self.misses = 0
+
+    def terms(self, model: UR5eModel, q: np.ndarray, dq: np.ndarray,
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """M (K, n, n), bias (K, n), gravity torque (K, n) at the K points (q, q')."""
+        K, n = q.shape
+        keys = [(id(model), q[k].tobytes() + dq[k].tobytes()) for k in range(K)]
+        missing = [k for k, key in enumerate(keys) if key not in self._store]
+        if missing:
+            if len(self._store) + len(missing) > self._max_points:
+                self._store.clear()
+            M, bias, g = model.path_dynamics_terms_batch(q[missing], dq[missing])
+            for i, k in enumerate(missing):
+                self._store[keys[k]] = (M[i], bias[i], g[i])
+        self.misses += len(missing)
+        self.hits += K - len(missing)
+        M_all = np.empty((K, n, n))
+        bias_all = np.empty((K, n))
+        g_all = np.empty((K, n))
+        for k, key in enumerate(keys):
+            M_all[k], bias_all[k], g_all[k] = self._store[key]
+        return M_all, bias_all, g_all
+
+
+def torque_rows_needed(dq: np.ndarray, velocity_max: np.ndarray, acceleration_max: np.ndarray,
+                       torque_max: np.ndarray, bounds: TorqueBounds, rows_from: float,
+                       ) -> np.ndarray:
+    """(K,) mask of path points whose torque can reach ``rows_from`` of its headroom.
+
+    ``dq`` (K, n) are the path tangents there; the limits (n,) are the ones planned for.
+    """
+    abs_dq = np.abs(dq)
+    with np.errstate(divide="ignore"):
+        sdot = np.min(np.where(abs_dq > 0.0, velocity_max / abs_dq, np.inf), axis=1)
+    W = np.sum(abs_dq, axis=1) * np.where(np.isfinite(sdot), sdot, 0.0)
+    dynamic = bounds.dynamic_abs_Nm(W, acceleration_max)
+    headroom = torque_max - bounds.gravity_abs_Nm
+    safe = np.all(headroom > 0.0) and rows_from <= 1.0
+    if not safe:
+        return np.ones(dq.shape[0], dtype=bool)
+    return np.any(dynamic >= rows_from * headroom[None, :], axis=1)
+
+
+def torque_coefficients(model: UR5eModel, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
+                        needed: np.ndarray, cache: PathDynamicsCache | None,
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """m = M q', c = M q'' + C(q, q') q' and g (each (K, n)) at the ``needed`` points,
+    zero elsewhere; through ``cache`` when given."""
+    K, n = q.shape
+    m, c, g = np.zeros((K, n)), np.zeros((K, n)), np.zeros((K, n))
+    idx = np.flatnonzero(needed)
+    if idx.size == 0:
+        return m, c, g
+    if cache is None:
+        m[idx], c[idx], g[idx] = model.path_torque_coefficients_batch(q[idx], dq[idx],
+                                                                      ddq[idx])
+        return m, c, g
+    M, bias, gravity = cache.terms(model, q[idx], dq[idx])
+    for i, k in enumerate(idx):
+        m[k] = M[i] @ dq[k]
+        c[k] = M[i] @ ddq[k] + bias[i]
+    g[idx] = gravity
+    return m, c, g
