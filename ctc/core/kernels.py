@@ -30,48 +30,52 @@ def segment_of(breaks: np.ndarray, x: float) -> int:
 
 
 @kernel
-def _horner_channel(c: np.ndarray, m: int, d: int, order: int, local: float) -> float:
-    """d^order/dx^order of segment m, channel d, at local coordinate ``local``."""
-    K1 = c.shape[1]
-    top = K1 - 1 - order
+def _coefficient(c: np.ndarray, m: int, j: int, d: int, order: int) -> float:
+    """Coefficient j of the ``order``-th derivative of segment m, channel d: one derivative
+    pass at a time, (((c_(j+o) (j+o)) (j+o-1)) ... (j+1)), as the reference forms it."""
+    coefficient = c[m, j + order, d]
+    for p in range(order):
+        coefficient = coefficient * float(j + order - p)
+    return coefficient
+
+
+@kernel
+def _horner_into(c: np.ndarray, m: int, order: int, local: float, out: np.ndarray) -> None:
+    """out (n,) = d^order/dx^order of segment m at local coordinate ``local`` (Horner)."""
+    n = c.shape[2]
+    top = c.shape[1] - 1 - order
     if top < 0:
-        return 0.0
-    out = 0.0
-    for j in range(top, -1, -1):
-        coefficient = c[m, j + order, d]
-        # (((c_{j+o} * (j+o)) * (j+o-1)) ... * (j+1)): one derivative pass at a time
-        for p in range(order):
-            coefficient = coefficient * float(j + order - p)
-        out = coefficient if j == top else out * local + coefficient
-    return out
+        out[:] = 0.0
+        return
+    for d in range(n):
+        out[d] = _coefficient(c, m, top, d, order)
+    for j in range(top - 1, -1, -1):
+        for d in range(n):
+            out[d] = out[d] * local + _coefficient(c, m, j, d, order)
 
 
 @kernel
 def evaluate_kernel(breaks: np.ndarray, c: np.ndarray, x: np.ndarray, order: int,
                     ) -> np.ndarray:
     """(K, n) values of the ``order``-th derivative at points x (K,) inside the breaks."""
-    n = c.shape[2]
-    out = np.empty((x.size, n))
+    out = np.empty((x.size, c.shape[2]))
     for i in range(x.size):
         m = segment_of(breaks, x[i])
-        local = x[i] - breaks[m]
-        for d in range(n):
-            out[i, d] = _horner_channel(c, m, d, order, local)
+        _horner_into(c, m, order, x[i] - breaks[m], out[i])
     return out
 
 
 @kernel
 def speed_kernel(breaks: np.ndarray, c: np.ndarray, x: np.ndarray) -> np.ndarray:
     """(K,) norm of the first derivative at points x (K,) inside the breaks."""
-    n = c.shape[2]
     out = np.empty(x.size)
+    v = np.empty(c.shape[2])
     for i in range(x.size):
         m = segment_of(breaks, x[i])
-        local = x[i] - breaks[m]
+        _horner_into(c, m, 1, x[i] - breaks[m], v)
         total = 0.0
-        for d in range(n):
-            v = _horner_channel(c, m, d, 1, local)
-            total += v * v
+        for d in range(v.size):
+            total += v[d] * v[d]
         out[i] = math.sqrt(total)
     return out
 
