@@ -237,10 +237,11 @@ def forward_pass(rows: PathRows, lines: tuple[np.ndarray, ...], K: np.ndarray,
         raise RetimingInfeasibleError(
             f"the start path speed^2 {b_start:.6g} exceeds the controllable {K[0]:.6g}", s[0])
     delta = np.diff(s)
-    contiguous = [np.ascontiguousarray(x, dtype=float) for x in (
-        *lines[3:], *lines[:3], rows.alpha, rows.beta, rows.lo, rows.hi, rows.kappa)]
-    b_arr, sdd_arr = kernels.forward_sweep(*contiguous, delta,
-                                           np.ascontiguousarray(K, dtype=float),
+    up, uq, ur, lp, lq, lr, alpha, beta, lo, hi, kappa = (
+        np.ascontiguousarray(x, dtype=float) for x in (
+            *lines[3:], *lines[:3], rows.alpha, rows.beta, rows.lo, rows.hi, rows.kappa))
+    b_arr, sdd_arr = kernels.forward_sweep(up, uq, ur, lp, lq, lr, alpha, beta, lo, hi, kappa,
+                                           delta, np.ascontiguousarray(K, dtype=float),
                                            float(b_start))
     if b_arr[N] > K[N]:
         # rounding in b + 2 ds a can leave the end a hair above its target (e.g. 2e-16
