@@ -38,22 +38,22 @@ class PathDynamicsCache:
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """M (K, n, n), bias (K, n), gravity torque (K, n) at the K points (q, q')."""
         K, n = q.shape
-        keys = [(id(model), q[k].tobytes() + dq[k].tobytes()) for k in range(K)]
-        missing = [k for k, key in enumerate(keys) if key not in self._store]
+        point = np.ascontiguousarray(np.hstack([q, dq]), dtype=np.float64)
+        tag = id(model)
+        keys = [(tag, raw) for raw in point.view(np.dtype((np.void, 16 * n))).ravel().tolist()]
+        store = self._store
+        missing = [k for k, key in enumerate(keys) if key not in store]
         if missing:
-            if len(self._store) + len(missing) > self._max_points:
-                self._store.clear()
+            if len(store) + len(missing) > self._max_points:
+                store.clear()
             M, bias, g = model.path_dynamics_terms_batch(q[missing], dq[missing])
             for i, k in enumerate(missing):
-                self._store[keys[k]] = (M[i], bias[i], g[i])
+                store[keys[k]] = (M[i], bias[i], g[i])
         self.misses += len(missing)
         self.hits += K - len(missing)
-        M_all = np.empty((K, n, n))
-        bias_all = np.empty((K, n))
-        g_all = np.empty((K, n))
-        for k, key in enumerate(keys):
-            M_all[k], bias_all[k], g_all[k] = self._store[key]
-        return M_all, bias_all, g_all
+        found = [store[key] for key in keys]
+        return (np.array([x[0] for x in found]), np.array([x[1] for x in found]),
+                np.array([x[2] for x in found]))
 
 
 def torque_rows_needed(dq: np.ndarray, velocity_max: np.ndarray, acceleration_max: np.ndarray,
@@ -90,8 +90,7 @@ def torque_coefficients(model: UR5eModel, q: np.ndarray, dq: np.ndarray, ddq: np
                                                                       ddq[idx])
         return m, c, g
     M, bias, gravity = cache.terms(model, q[idx], dq[idx])
-    for i, k in enumerate(idx):
-        m[k] = M[i] @ dq[k]
-        c[k] = M[i] @ ddq[k] + bias[i]
+    m[idx] = np.matmul(M, dq[idx][:, :, None])[:, :, 0]
+    c[idx] = np.matmul(M, ddq[idx][:, :, None])[:, :, 0] + bias
     g[idx] = gravity
     return m, c, g
