@@ -132,9 +132,21 @@ class ArcLength:
                                 np.clip(s, self.path.breaks[0], self.path.s_end))
 
     def _integrate(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Arc length (K,) on each [a_k, b_k] inside the path (8-point Gauss, compiled)."""
+        from ctc.core.kernels import speed_integral_kernel
+
+        lo, hi = self.path.breaks[0], self.path.s_end
+        return speed_integral_kernel(
+            np.ascontiguousarray(self.path.breaks), np.ascontiguousarray(self.path.coefficients),
+            np.clip(np.asarray(a, dtype=float).reshape(-1), lo, hi),
+            np.clip(np.asarray(b, dtype=float).reshape(-1), lo, hi), _GAUSS_X, _GAUSS_W)
+
+    def integrate_reference(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """numpy reference of the compiled arc length pieces (:meth:`_integrate`)."""
         half = 0.5 * (b - a)
         nodes = (0.5 * (a + b))[:, None] + half[:, None] * _GAUSS_X[None, :]
-        speeds = self._speed(nodes.reshape(-1)).reshape(nodes.shape)
+        speeds = np.linalg.norm(self.path.evaluate(nodes.reshape(-1), 1),
+                                axis=1).reshape(nodes.shape)
         return half * (speeds @ _GAUSS_W)
 
     def sigma(self, s: np.ndarray) -> np.ndarray:

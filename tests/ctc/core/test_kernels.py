@@ -30,3 +30,17 @@ def test_speed_matches_norm_of_derivative() -> None:
     x = rng.uniform(0.0, 2.0, 200)
     expected = np.linalg.norm(polynomial.evaluate_reference(breaks, c, x, 1), axis=1)
     np.testing.assert_allclose(polynomial.speed(breaks, c, x), expected, rtol=1e-9, atol=0.0)
+
+
+def test_arc_length_pieces_match_numpy_reference() -> None:
+    """The compiled Gauss arc-length pieces equal the numpy quadrature."""
+    from ctc.core.path import ArcLength, JointPath
+
+    rng = np.random.default_rng(12)
+    breaks = np.cumsum(np.concatenate([[0.0], rng.uniform(0.2, 1.0, 5)]))
+    path = JointPath(breaks, rng.standard_normal((5, 6, 6)), breaks)
+    arc = ArcLength(path)
+    a = rng.uniform(0.0, breaks[-1], 100)
+    b = np.minimum(a + rng.uniform(0.0, 0.5, 100), breaks[-1])
+    np.testing.assert_allclose(arc._integrate(a, b), arc.integrate_reference(a, b),
+                               rtol=1e-9, atol=1e-15)
