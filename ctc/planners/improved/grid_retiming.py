@@ -76,8 +76,10 @@ class GridRetimer:
                                        intervals or self.config.grid_intervals,
                                        self.config.grid_turn_rad)
         q, dq, ddq = arc.geometry(sigma)
-        rows = constraint_rows(sigma, q, dq, ddq,
-                               torque_margin(spec, self.config.torque_utilisation), model,
+        # without the arm's model there are no torque rows, so no margin to apply
+        planning = spec if model is None else torque_margin(spec,
+                                                             self.config.torque_utilisation)
+        rows = constraint_rows(sigma, q, dq, ddq, planning, model,
                                torque_rows_from=self.config.torque_dense_from,
                                dynamics_cache=self.dynamics_cache)
         return Prepared(arc, start, end, rows, speed_0**2, speed_e**2)
