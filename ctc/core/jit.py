@@ -59,6 +59,15 @@ def kernel(function: F) -> F:
     return cast(F, numba.njit(cache=True, nogil=True, error_model="numpy")(function))
 
 
+def inline_kernel(function: F) -> F:
+    """:func:`kernel` inlined into its callers (small helpers called per element)."""
+    configure_cache()
+    import numba
+
+    return cast(F, numba.njit(cache=True, nogil=True, error_model="numpy",
+                              inline="always")(function))
+
+
 def warm_up() -> dict[str, float]:
     """Compile (or load from the disk cache) every kernel; seconds per kernel module.
 

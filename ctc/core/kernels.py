@@ -13,10 +13,10 @@ import math
 
 import numpy as np
 
-from ctc.core.jit import kernel
+from ctc.core.jit import inline_kernel, kernel
 
 
-@kernel
+@inline_kernel
 def segment_of(breaks: np.ndarray, x: float) -> int:
     """searchsorted(breaks, x, 'right') - 1, clipped to [0, M-1]."""
     lo, hi = 0, breaks.size
@@ -29,7 +29,7 @@ def segment_of(breaks: np.ndarray, x: float) -> int:
     return min(max(lo - 1, 0), breaks.size - 2)
 
 
-@kernel
+@inline_kernel
 def _coefficient(c: np.ndarray, m: int, j: int, d: int, order: int) -> float:
     """Coefficient j of the ``order``-th derivative of segment m, channel d: one derivative
     pass at a time, (((c_(j+o) (j+o)) (j+o-1)) ... (j+1)), as the reference forms it."""
@@ -39,7 +39,7 @@ def _coefficient(c: np.ndarray, m: int, j: int, d: int, order: int) -> float:
     return coefficient
 
 
-@kernel
+@inline_kernel
 def _horner_into(c: np.ndarray, m: int, order: int, local: float, out: np.ndarray) -> None:
     """out (n,) = d^order/dx^order of segment m at local coordinate ``local`` (Horner)."""
     n = c.shape[2]
