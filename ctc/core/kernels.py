@@ -81,27 +81,24 @@ def speed_kernel(breaks: np.ndarray, c: np.ndarray, x: np.ndarray) -> np.ndarray
 
 
 @kernel
-def speed_integral_kernel(breaks: np.ndarray, c: np.ndarray, a: np.ndarray, b: np.ndarray,
-                          nodes: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """(K,) Gauss-Legendre integral of ||q'(s)|| over [a_k, b_k] (the arc length pieces).
-
-    ``nodes``/``weights`` on [-1, 1]; each interval must lie inside the breaks.
-    """
-    out = np.empty(a.size)
+def node_speeds_kernel(breaks: np.ndarray, c: np.ndarray, a: np.ndarray, b: np.ndarray,
+                       nodes: np.ndarray) -> np.ndarray:
+    """(K, J) ||q'(s)|| at the quadrature nodes of each [a_k, b_k] (nodes on [-1, 1]),
+    each node clipped to the breaks: the integrand of the arc length pieces."""
+    lo, hi = breaks[0], breaks[breaks.size - 1]
+    out = np.empty((a.size, nodes.size))
     v = np.empty(c.shape[2])
     for k in range(a.size):
         half = 0.5 * (b[k] - a[k])
         mid = 0.5 * (a[k] + b[k])
-        total = 0.0
         for j in range(nodes.size):
-            x = mid + half * nodes[j]
+            x = min(max(mid + half * nodes[j], lo), hi)
             m = segment_of(breaks, x)
             _horner_into(c, m, 1, x - breaks[m], v)
-            sq = 0.0
+            total = 0.0
             for d in range(v.size):
-                sq += v[d] * v[d]
-            total += math.sqrt(sq) * weights[j]
-        out[k] = half * total
+                total += v[d] * v[d]
+            out[k, j] = math.sqrt(total)
     return out
 
 
@@ -117,4 +114,4 @@ def warm_up() -> None:
         for order in (0, 1):
             evaluate_kernel(b, cc, x, order)
         speed_kernel(b, cc, x)
-        speed_integral_kernel(b, cc, x, x + 0.1, x, x)
+        node_speeds_kernel(b, cc, x, x + 0.1, x)

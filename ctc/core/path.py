@@ -132,14 +132,15 @@ class ArcLength:
                                 np.clip(s, self.path.breaks[0], self.path.s_end))
 
     def _integrate(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Arc length (K,) on each [a_k, b_k] inside the path (8-point Gauss, compiled)."""
-        from ctc.core.kernels import speed_integral_kernel
+        """Arc length (K,) on each [a_k, b_k] (8-point Gauss; the node speeds compiled)."""
+        from ctc.core.kernels import node_speeds_kernel
 
-        lo, hi = self.path.breaks[0], self.path.s_end
-        return speed_integral_kernel(
+        half = 0.5 * (b - a)
+        speeds = node_speeds_kernel(
             np.ascontiguousarray(self.path.breaks), np.ascontiguousarray(self.path.coefficients),
-            np.clip(np.asarray(a, dtype=float).reshape(-1), lo, hi),
-            np.clip(np.asarray(b, dtype=float).reshape(-1), lo, hi), _GAUSS_X, _GAUSS_W)
+            np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float),
+            _GAUSS_X)
+        return half * (speeds @ _GAUSS_W)
 
     def integrate_reference(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """numpy reference of the compiled arc length pieces (:meth:`_integrate`)."""
