@@ -40,6 +40,7 @@ from ctc.planners.improved.grid_retiming import GridRetimer
 from ctc.planners.improved.piece import plan_piece
 from ctc.planners.improved.reference import ReferenceTask
 from ctc.planners.improved.search import reference_pieces, search_reference
+from ctc.topp.torque_rows import PathDynamicsCache
 from ur5e.model import ModelCache, UR5eModel
 
 Piece = tuple[JointPath, dict[str, float]]
@@ -50,9 +51,13 @@ class ImprovedCtcPlanner(Planner):
 
     kind = PlannerKind.IMPROVED
 
-    def __init__(self, config: ImprovedCtcConfig | None = None) -> None:
+    def __init__(self, config: ImprovedCtcConfig | None = None, *,
+                 dynamics_cache: PathDynamicsCache | None = None) -> None:
+        """``dynamics_cache`` keeps Drake's terms per path point across plans (e.g. a replan
+        loop along a path that changes only in part); by default each plan starts afresh."""
         self.config = config or ImprovedCtcConfig()
         self._models = ModelCache()
+        self._dynamics_cache = dynamics_cache
 
     def model_for(self, spec: ConstraintSpec) -> UR5eModel | None:
         """The arm with the spec's payload, built once per payload (None without torque)."""
@@ -65,7 +70,7 @@ class ImprovedCtcPlanner(Planner):
         notes = [f"merged duplicate waypoint rows {list(merged)}"] if merged else []
         spec = problem.spec
         model = self.model_for(spec)
-        retimer = GridRetimer(self.config, self.name)
+        retimer = GridRetimer(self.config, self.name, self._dynamics_cache)
         if problem.path is not None:
             pieces = [(problem.path, boundary_on_stated_path(problem.path, problem))]
             found: dict[str, object] = {"path": "stated"}
