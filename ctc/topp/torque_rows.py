@@ -29,7 +29,7 @@ class PathDynamicsCache:
     """Drake's M, bias and gravity terms per path point (q, q'), for one arm model."""
 
     def __init__(self, max_points: int = CACHE_POINTS) -> None:
-        self._store: dict[tuple[int, bytes], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._store: dict[tuple[int, object], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._max_points = max_points
         self.hits = 0
         self.misses = 0
@@ -40,7 +40,8 @@ class PathDynamicsCache:
         K, n = q.shape
         point = np.ascontiguousarray(np.hstack([q, dq]), dtype=np.float64)
         tag = id(model)
-        keys = [(tag, raw) for raw in point.view(np.dtype((np.void, 16 * n))).ravel().tolist()]
+        raws = point.view(np.dtype((np.void, 16 * n))).ravel().tolist()  # one bytes per row
+        keys: list[tuple[int, object]] = [(tag, raw) for raw in raws]
         store = self._store
         missing = [k for k, key in enumerate(keys) if key not in store]
         if missing:
