@@ -127,12 +127,27 @@ class ArcLength:
         return float(self._cumulative[-1])
 
     def _speed(self, s: np.ndarray) -> np.ndarray:
-        return np.linalg.norm(self.path.evaluate(s, 1), axis=1)
+        """||q'(s)|| (K,) at path coordinates s inside the path (compiled)."""
+        return polynomial.speed(self.path.breaks, self.path.coefficients,
+                                np.clip(s, self.path.breaks[0], self.path.s_end))
 
     def _integrate(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Arc length (K,) on each [a_k, b_k] (8-point Gauss; the node speeds compiled)."""
+        from ctc.core.kernels import node_speeds_kernel
+
+        half = 0.5 * (b - a)
+        speeds = node_speeds_kernel(
+            np.ascontiguousarray(self.path.breaks), np.ascontiguousarray(self.path.coefficients),
+            np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float),
+            _GAUSS_X)
+        return half * (speeds @ _GAUSS_W)
+
+    def integrate_reference(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """numpy reference of the compiled arc length pieces (:meth:`_integrate`)."""
         half = 0.5 * (b - a)
         nodes = (0.5 * (a + b))[:, None] + half[:, None] * _GAUSS_X[None, :]
-        speeds = self._speed(nodes.reshape(-1)).reshape(nodes.shape)
+        speeds = np.linalg.norm(self.path.evaluate(nodes.reshape(-1), 1),
+                                axis=1).reshape(nodes.shape)
         return half * (speeds @ _GAUSS_W)
 
     def sigma(self, s: np.ndarray) -> np.ndarray:
