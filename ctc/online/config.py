@@ -40,6 +40,22 @@ class ReplanTrigger(Enum):
     LIMITS_CHANGED = "limits_changed"
 
 
+class PlanInUse(Enum):
+    """Which plan the loop plays after a replan (in its record)."""
+
+    RUNNING = "running"                        # the plan that ran before (the replan failed)
+    CRITICAL_REFERENCE = "critical_reference"  # the first answer: the critical reference
+    OPTIMISED = "optimised"                    # the configured planner's plan, warm-started
+    RETIMED = "retimed"                        # the running path with a new time law
+
+
+class WorkerMode(Enum):
+    """Where a replan is computed while the loop keeps playing the running plan."""
+
+    SIMULATED = "simulated"    # in the loop's idle time, ready after the lead in loop time
+    THREAD = "thread"          # on a worker thread, ready when done (wall time)
+
+
 class OnlineStatus(Enum):
     """What the online planner commanded this cycle."""
 
@@ -57,6 +73,16 @@ class OnlineConfig:
     standard deviations). ``moving_start_path`` lists the planners that follow a stated
     path and so get the reference's path when they replan from a moving state (their own
     spline through the waypoints would not start along the current velocity).
+
+    A replan runs beside the loop (``worker``): the loop keeps playing the running plan and
+    switches to the new one at a switch instant fixed when the replan starts, from the
+    state the running plan will have then. The first answer to a new target is the
+    critical reference, switched to ``first_answer_lead_s`` after the event; in
+    :attr:`ReplanMode.PLANNER` the planner's plan, warm-started from the critical
+    reference and with ``planner_budget_s`` of wall time for its swarm, follows
+    ``optimised_lead_s`` later. A plan that is not ready by its switch instant is dropped
+    (the running plan stays) and asked for again with twice the lead, up to
+    ``late_retries`` times.
     """
 
     period_s: float = 0.002
@@ -75,6 +101,11 @@ class OnlineConfig:
     reference_candidates: int = 16
     moving_start_path: frozenset[PlannerKind] = frozenset({PlannerKind.TOPPRA,
                                                           PlannerKind.DRAKE})
+    worker: WorkerMode = WorkerMode.SIMULATED
+    first_answer_lead_s: float = 0.004
+    optimised_lead_s: float = 0.08
+    planner_budget_s: float = 0.02
+    late_retries: int = 2
 
     def __post_init__(self) -> None:
         check_fields(self, Rule.POSITIVE, "period_s", "limit_change_rel", "reference_rate_max")
@@ -83,6 +114,12 @@ class OnlineConfig:
         check_type(self, "replan_mode", ReplanMode)
         check_type(self, "limit_replan", LimitReplan)
         check_type(self, "filter", FilterConfig)
+        check_type(self, "worker", WorkerMode)
+        check_fields(self, Rule.POSITIVE, "first_answer_lead_s", "optimised_lead_s",
+                     "planner_budget_s")
+        check_fields(self, Rule.INTEGER_AT_LEAST, "late_retries", minimum=0)
+        require(self.first_answer_lead_s >= self.period_s - 1e-15, self,
+                "first_answer_lead_s", f">= period_s ({self.period_s} s)")
         require(abs(self.filter.period_s - self.period_s) <= 1e-15, self, "period_s",
                 f"equal to filter.period_s ({self.filter.period_s} s)")
         check_fields(self, Rule.INTEGER_AT_LEAST, "reference_samples_per_segment", minimum=4)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ctc.online.config import OnlineStatus, ReplanMethod, ReplanTrigger
+from ctc.online.config import OnlineStatus, PlanInUse, ReplanMethod, ReplanTrigger
 from ctc.online.scaling_filter.config import FilterOutput
 
 
@@ -24,9 +24,14 @@ class MeasuredState:
 class ReplanRecord:
     """One replan: when, why, how, how long it took and what came out.
 
-    ``latency_s`` is the wall time of building the new reference (planner call or
-    critical reference, plus the filter's set-up); ``duration_s`` the new reference's
-    length in its own time; ``error`` the planner's message when it failed.
+    ``time_s`` is when the new plan took over (its first setpoint; for a failed replan when
+    the failure was seen), ``event_time_s`` when the target or the limits changed.
+    ``latency_s`` is the wall time of computing the new reference (the prediction of the
+    switch state, planner call or critical reference, the filter's set-up);
+    ``duration_s`` the new reference's length in its own time; ``plan_in_use`` which plan
+    the loop plays after it; ``start_*`` the state (n,) the new plan starts from and
+    ``waypoints_rad`` (N, n) those it passes (for comparing it with an offline plan from
+    the same state); ``error`` the reason when it failed.
     """
 
     time_s: float
@@ -39,14 +44,25 @@ class ReplanRecord:
     acceleration_limits_rad_s2: tuple[float, ...] = ()
     remaining_waypoints: int = 0
     error: str | None = None
+    plan_in_use: PlanInUse = PlanInUse.RUNNING
+    event_time_s: float | None = None
+    start_position_rad: tuple[float, ...] = ()
+    start_velocity_rad_s: tuple[float, ...] = ()
+    start_acceleration_rad_s2: tuple[float, ...] = ()
+    waypoints_rad: tuple[tuple[float, ...], ...] = ()
 
     def to_dict(self) -> dict:
-        return {"time_s": self.time_s, "trigger": self.trigger.value,
-                "method": self.method.value, "planner": self.planner,
+        return {"time_s": self.time_s, "event_time_s": self.event_time_s,
+                "trigger": self.trigger.value, "method": self.method.value,
+                "planner": self.planner, "plan_in_use": self.plan_in_use.value,
                 "succeeded": self.succeeded, "latency_s": self.latency_s,
                 "duration_s": self.duration_s,
                 "acceleration_limits_rad_s2": list(self.acceleration_limits_rad_s2),
-                "remaining_waypoints": self.remaining_waypoints, "error": self.error}
+                "remaining_waypoints": self.remaining_waypoints, "error": self.error,
+                "start_position_rad": list(self.start_position_rad),
+                "start_velocity_rad_s": list(self.start_velocity_rad_s),
+                "start_acceleration_rad_s2": list(self.start_acceleration_rad_s2),
+                "waypoints_rad": [list(w) for w in self.waypoints_rad]}
 
 
 @dataclass(frozen=True)

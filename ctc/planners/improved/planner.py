@@ -29,17 +29,19 @@ time-scales this planner's output online when limits change while it runs.
 
 from __future__ import annotations
 
+import time
+
 from ctc.core.path import JointPath
 from ctc.core.problem import PlanningProblem
 from ctc.core.spec import ConstraintSpec
 from ctc.core.trajectory import concatenate
-from ctc.planners.base import Planner, PlannerKind, PlanOutput
+from ctc.planners.base import Planner, PlannerKind, PlanOutput, PlanResult, PlanStatus
 from ctc.planners.improved.boundary import boundary_on_stated_path
 from ctc.planners.improved.config import ImprovedCtcConfig
 from ctc.planners.improved.grid_retiming import GridRetimer
 from ctc.planners.improved.piece import plan_piece
 from ctc.planners.improved.reference import ReferenceTask
-from ctc.planners.improved.search import reference_pieces, search_reference
+from ctc.planners.improved.search import ReferenceSeed, reference_pieces, search_reference
 from ur5e.model import ModelCache, UR5eModel
 
 Piece = tuple[JointPath, dict[str, float]]
@@ -60,7 +62,22 @@ class ImprovedCtcPlanner(Planner):
             return None
         return self._models.get(spec.payload_kg)
 
+    def plan_from(self, problem: PlanningProblem, warm_start: ReferenceSeed | None,
+                  ) -> PlanResult:
+        """:meth:`plan` with the swarm seeded by ``warm_start`` (e.g. the running plan's
+        durations and velocities through the problem's waypoints), the replanning hook."""
+        start = time.perf_counter()
+        output = self._solve_seeded(problem, warm_start)
+        elapsed = time.perf_counter() - start
+        trajectory = output.trajectory.with_metadata(planner=self.name)
+        return PlanResult(self.name, PlanStatus.SUCCESS, trajectory, elapsed, output.details,
+                          output.notes, output.path)
+
     def _solve(self, problem: PlanningProblem) -> PlanOutput:
+        return self._solve_seeded(problem, None)
+
+    def _solve_seeded(self, problem: PlanningProblem, warm_start: ReferenceSeed | None,
+                      ) -> PlanOutput:
         q, merged = problem.distinct_waypoints()
         notes = [f"merged duplicate waypoint rows {list(merged)}"] if merged else []
         spec = problem.spec
@@ -73,7 +90,7 @@ class ImprovedCtcPlanner(Planner):
             task = ReferenceTask(q, problem.start_velocity_rad_s, problem.end_velocity_rad_s,
                                  problem.start_acceleration_rad_s2,
                                  problem.end_acceleration_rad_s2)
-            pieces, found, reversals = self._searched_pieces(task, spec, retimer)
+            pieces, found, reversals = self._searched_pieces(task, spec, retimer, warm_start)
             notes += reversals
         parts = [plan_piece(retimer, path, boundary, spec, model) for path, boundary in pieces]
         details: dict[str, object] = {"grid_intervals": self.config.grid_intervals, **found}
@@ -87,11 +104,11 @@ class ImprovedCtcPlanner(Planner):
                           path)
 
     def _searched_pieces(self, task: ReferenceTask, spec: ConstraintSpec,
-                         retimer: GridRetimer,
+                         retimer: GridRetimer, warm_start: ReferenceSeed | None = None,
                          ) -> tuple[list[Piece], dict[str, object], list[str]]:
         """The searched reference's stop-free pieces, the search's figures, and a note
         when the reference stops at a reversal."""
-        search = search_reference(task, spec, self.config, retimer)
+        search = search_reference(task, spec, self.config, retimer, warm_start)
         pieces = reference_pieces(task, search.chosen)
         figures: dict[str, object] = {
             "path": f"reference ({search.chosen.label})",

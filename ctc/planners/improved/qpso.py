@@ -13,6 +13,8 @@ kept as the convergence history.
 
 from __future__ import annotations
 
+import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
@@ -31,7 +33,12 @@ class SwarmUpdate(Enum):
 
 @dataclass(frozen=True)
 class SwarmConfig:
-    """Swarm size, iterations, seed and update rule; validated when built."""
+    """Swarm size, iterations, seed and update rule; validated when built.
+
+    ``time_budget_s`` (None: no budget) bounds the wall time of one run: no new iteration
+    starts once it is spent (the seeds and the first swarm are always evaluated), so a run
+    under a budget returns its best point so far; without a budget a run is deterministic.
+    """
 
     particles: int = 20
     iterations: int = 40
@@ -44,6 +51,7 @@ class SwarmConfig:
     c2: float = 1.5
     stall_iterations: int = 10
     stall_tolerance: float = 1e-7
+    time_budget_s: float | None = None
 
     def __post_init__(self) -> None:
         check_fields(self, Rule.INTEGER_AT_LEAST, "particles", minimum=2)
@@ -51,6 +59,10 @@ class SwarmConfig:
         check_type(self, "update", SwarmUpdate)
         check_fields(self, Rule.POSITIVE, "beta_end")
         require(self.beta_end <= self.beta_start, self, "beta_end", "<= beta_start")
+        budget = self.time_budget_s
+        require(budget is None or (isinstance(budget, int | float) and math.isfinite(budget)
+                                   and budget > 0.0),
+                self, "time_budget_s", "None or a finite number of seconds > 0")
 
 
 @dataclass(frozen=True)
@@ -74,8 +86,10 @@ def minimize(objective: Callable[[np.ndarray], np.ndarray], lower: np.ndarray,
     """Minimise ``objective`` over the box [lower, upper] (D,).
 
     ``seeds`` (S, D) are placed as the first particles (e.g. a heuristic solution), so the
-    result is never worse than the best seed.
+    result is never worse than the best seed. Under ``config.time_budget_s`` the run stops
+    before the first iteration that would start after the budget is spent.
     """
+    started = time.perf_counter()
     lower = np.asarray(lower, dtype=float)
     upper = np.asarray(upper, dtype=float)
     rng = np.random.default_rng(config.seed)
@@ -100,6 +114,9 @@ def minimize(objective: Callable[[np.ndarray], np.ndarray], lower: np.ndarray,
     stall = 0
     iteration = 0
     for iteration in range(1, config.iterations + 1):
+        if _budget_spent(config, started):
+            iteration -= 1
+            break
         gbest = pbest[g]
         if config.update is SwarmUpdate.QUANTUM:
             beta = config.beta_start - (config.beta_start - config.beta_end) * (
@@ -133,3 +150,9 @@ def minimize(objective: Callable[[np.ndarray], np.ndarray], lower: np.ndarray,
             stall = 0
     return SwarmResult(pbest[g].copy(), float(pbest_value[g]), np.array(history), evaluations,
                        iteration)
+
+
+def _budget_spent(config: SwarmConfig, started_s: float) -> bool:
+    """Whether the run's wall-time budget (if any) is spent since ``started_s``."""
+    budget = config.time_budget_s
+    return budget is not None and time.perf_counter() - started_s >= budget

@@ -48,6 +48,17 @@ class ReferenceCandidate:
 
 
 @dataclass(frozen=True)
+class ReferenceSeed:
+    """A known reference to seed the swarm with (a warm start, e.g. the running plan):
+    segment durations (M,) [s] and interior waypoint velocities (M-1, n) [rad/s] through
+    the task's waypoints."""
+
+    durations_s: np.ndarray
+    interior_velocities_rad_s: np.ndarray
+    label: str = "running plan"
+
+
+@dataclass(frozen=True)
 class ReferenceSearch:
     """The QPSO's outcome: the chosen reference, every candidate, the swarm record."""
 
@@ -86,13 +97,28 @@ class SearchBox:
         end = np.broadcast_to(self.task.end_velocity_rad_s, (X.shape[0], 1, n))
         return durations, np.concatenate([start, inner, end], axis=1)
 
+    def encode(self, seed: ReferenceSeed) -> np.ndarray:
+        """The swarm coordinates (D,) of a seed reference, clipped into the box; a seed of
+        another task's shape raises :class:`PlanningError`."""
+        M, n = self.task.segments, self.task.joints
+        d = np.asarray(seed.durations_s, dtype=float)
+        v = np.asarray(seed.interior_velocities_rad_s, dtype=float)
+        if d.shape != (M,) or v.shape != (max(M - 1, 0), n) or not np.all(d > 0.0):
+            raise PlanningError(f"the warm start ({seed.label}) has durations {d.shape} and "
+                                f"velocities {v.shape}, the task {M} segments of {n} joints",
+                                planner="improved", details={"segments": M})
+        x = np.concatenate([np.log(d / self.durations0_s), v.reshape(-1)])
+        return np.clip(x, self.lower, self.upper)
+
 
 def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: ImprovedCtcConfig,
-                     retimer: GridRetimer) -> ReferenceSearch:
+                     retimer: GridRetimer, warm_start: ReferenceSeed | None = None,
+                     ) -> ReferenceSearch:
     """QPSO over segment durations and interior waypoint velocities (Eq. 12-13).
 
     Returns the candidate (the swarm's best or a seed) whose path retimes fastest on the
-    coarse selection grid.
+    coarse selection grid. ``warm_start`` (e.g. the running plan's durations and
+    velocities) is the first seed, so the result is never slower on that grid.
     """
     durations0, velocities0 = heuristic_reference(task, spec)
     box = SearchBox.around(task, durations0, spec)
@@ -102,6 +128,8 @@ def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: Improved
                                                velocities0[1:-1].reshape(-1)]),
         "cubic spline": _spline_seed(task, durations0, box.velocity_bound_rad_s),
     }
+    if warm_start is not None:
+        seeds = {warm_start.label: box.encode(warm_start), **seeds}
     result = minimize(objective, box.lower, box.upper, config.swarm,
                       seeds=np.array(list(seeds.values())))
     candidates = _candidates({"qpso": result.best_x, **seeds}, box, objective,

@@ -182,3 +182,31 @@ def test_infeasible_spec_raises_with_a_reason(planner):
     with pytest.raises(PlanningError) as info:
         planner.plan(PlanningProblem(TABLE1, spec))
     assert info.value.status is PlanStatus.INFEASIBLE
+
+
+def test_warm_start_seeds_the_swarm_with_the_running_reference():
+    """A search seeded with an earlier search's choice has it as a candidate with the same
+    coarse duration (its coordinates round-trip to 1e-12) and chooses nothing slower."""
+    from ctc.planners.improved.grid_retiming import GridRetimer
+    from ctc.planners.improved.reference import ReferenceTask
+    from ctc.planners.improved.search import ReferenceSeed, SearchBox, search_reference
+
+    config = ImprovedCtcConfig.replanning()
+    spec = builtin_spec("table2")
+    q = TABLE1.positions_rad
+    zero = np.zeros(q.shape[1])
+    task = ReferenceTask(q, zero, zero, zero, zero)
+    retimer = GridRetimer(config, "improved")
+    first = search_reference(task, spec, config, retimer)
+    seed = ReferenceSeed(first.chosen.durations_s, first.chosen.interior_velocities_rad_s)
+    warm = search_reference(task, spec, config, retimer, warm_start=seed)
+    running = next(c for c in warm.candidates if c.label == seed.label)
+    np.testing.assert_allclose(running.durations_s, seed.durations_s, rtol=1e-12)
+    np.testing.assert_allclose(running.interior_velocities_rad_s,
+                               seed.interior_velocities_rad_s, atol=1e-12)
+    assert running.retimed_duration_s == pytest.approx(first.chosen.retimed_duration_s,
+                                                       rel=1e-12)
+    assert warm.chosen.retimed_duration_s <= first.chosen.retimed_duration_s + 1e-12
+    box = SearchBox.around(task, first.chosen.durations_s, spec)
+    with pytest.raises(PlanningError, match="warm start"):
+        box.encode(ReferenceSeed(seed.durations_s[1:], seed.interior_velocities_rad_s))

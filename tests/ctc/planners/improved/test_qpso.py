@@ -63,3 +63,19 @@ def test_bad_config_rejected():
         SwarmConfig(iterations=0)
     with pytest.raises(ConfigError, match=r"SwarmConfig\.beta_end"):
         SwarmConfig(beta_start=0.5, beta_end=0.6)
+
+
+def test_time_budget_stops_the_run_after_the_first_swarm():
+    """A spent budget stops the run before its first iteration: only the first swarm
+    (seeds included) is evaluated, and the best seed is still returned."""
+    seed = np.full(3, 0.3)
+    config = SwarmConfig(particles=8, iterations=50, seed=3, time_budget_s=1e-12)
+    result = minimize(shifted_sphere, -np.ones(3), np.ones(3), config, seeds=seed[None])
+    assert result.evaluations == 8 and result.iterations == 0
+    np.testing.assert_allclose(result.best_x, seed)
+
+
+def test_time_budget_must_be_positive():
+    """A budget of zero seconds is refused with the field named."""
+    with pytest.raises(ConfigError, match="time_budget_s"):
+        SwarmConfig(time_budget_s=0.0)
