@@ -79,7 +79,8 @@ class OnlineConfig:
     state the running plan will have then. The first answer to a new target is the
     critical reference, switched to ``first_answer_lead_s`` after the event; in
     :attr:`ReplanMode.PLANNER` the planner's plan, warm-started from the critical
-    reference and with ``planner_budget_s`` of wall time for its swarm, follows
+    reference and with ``planner_budget_s`` of wall time for its swarm (None: no budget,
+    the run is then reproducible whatever the machine's load), follows
     ``optimised_lead_s`` later. A plan that is not ready by its switch instant is dropped
     (the running plan stays) and asked for again with twice the lead, up to
     ``late_retries`` times.
@@ -104,7 +105,7 @@ class OnlineConfig:
     worker: WorkerMode = WorkerMode.SIMULATED
     first_answer_lead_s: float = 0.004
     optimised_lead_s: float = 0.08
-    planner_budget_s: float = 0.02
+    planner_budget_s: float | None = 0.02
     late_retries: int = 2
 
     def __post_init__(self) -> None:
@@ -115,8 +116,9 @@ class OnlineConfig:
         check_type(self, "limit_replan", LimitReplan)
         check_type(self, "filter", FilterConfig)
         check_type(self, "worker", WorkerMode)
-        check_fields(self, Rule.POSITIVE, "first_answer_lead_s", "optimised_lead_s",
-                     "planner_budget_s")
+        check_fields(self, Rule.POSITIVE, "first_answer_lead_s", "optimised_lead_s")
+        if self.planner_budget_s is not None:
+            check_fields(self, Rule.POSITIVE, "planner_budget_s")
         check_fields(self, Rule.INTEGER_AT_LEAST, "late_retries", minimum=0)
         require(self.first_answer_lead_s >= self.period_s - 1e-15, self,
                 "first_answer_lead_s", f">= period_s ({self.period_s} s)")

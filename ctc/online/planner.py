@@ -13,17 +13,22 @@ measured state, the target waypoints and the current limit estimate (e.g. the EK
    continuous; the tracking controller closes the loop on the measurement) when the target
    changed or the limits in use moved ``limit_change_rel`` away from those the current
    reference was planned for (at most once per ``min_replan_interval_s``). The waypoints
-   already passed are dropped. The new reference comes from the configured planner or is
-   the critical reference (:mod:`ctc.online.replanning`); a change of the limits alone
-   retimes the current reference by default (:attr:`LimitReplan.RETIME`).
+   already passed are dropped. The replan is computed beside the loop
+   (:mod:`ctc.online.replan_worker`): the loop keeps playing the running plan and switches
+   at an instant fixed when the replan starts, from the setpoint the running plan commands
+   then (continuous in q, qd and qdd). The first answer is the critical reference
+   (:mod:`ctc.online.replanning`), then, in :attr:`ReplanMode.PLANNER`, the configured
+   planner's plan warm-started from it; ``step()`` only reads finished plans. A change of
+   the limits alone retimes the current reference by default (:attr:`LimitReplan.RETIME`).
 3. **Between replans** the adaptive scaling filter (:mod:`ctc.online.scaling_filter`,
    Fig. 2 / Eq. 15 of the paper) plays the reference at the rate the limits in use allow;
    it never commands a setpoint outside them, and when they drop faster than it can follow
    it slows at the best rate allowed and says so in the setpoint's ``filter`` record.
 
-A failed replan (the planner raised) keeps the current reference and says so in the
-setpoint's :class:`~ctc.online.records.ReplanRecord`; it is retried after
-``min_replan_interval_s``.
+A failed replan (the planner raised, or its plan was not ready at its switch instant)
+keeps the current reference and says so in the setpoint's
+:class:`~ctc.online.records.ReplanRecord`; a late plan is asked for again with twice the
+lead, a failed first plan is retried after ``min_replan_interval_s``.
 """
 
 from __future__ import annotations
@@ -36,18 +41,30 @@ import numpy as np
 
 from ctc.core.spec import ConstraintSpec
 from ctc.core.trajectory import JointTrajectory
-from ctc.errors import PlanningError, ProblemError, WaypointError
+from ctc.errors import PlanningError
 from ctc.online.config import (
     LimitReplan,
     OnlineConfig,
     OnlineStatus,
+    PlanInUse,
     ReplanMethod,
     ReplanMode,
     ReplanTrigger,
+    WorkerMode,
 )
 from ctc.online.ekf import LimitEstimate
 from ctc.online.limits import LimitsInUse
 from ctc.online.records import MeasuredState, ReplanRecord, Setpoint
+from ctc.online.replan_worker import (
+    Executor,
+    Origin,
+    ReplanJob,
+    SimulatedExecutor,
+    Stage,
+    StageComputer,
+    StageOutcome,
+    ThreadExecutor,
+)
 from ctc.online.replanning import ReferenceBuilder, waypoint_pass_times
 from ctc.online.scaling_filter.config import FilterStatus
 from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
@@ -56,6 +73,8 @@ from ur5e.errors import ToolkitError
 from ur5e.model import UR5eModel, load_model
 
 RETIME_LABEL = "adaptive-filter"
+METHOD_OF = {PlanInUse.CRITICAL_REFERENCE: ReplanMethod.REFERENCE,
+             PlanInUse.OPTIMISED: ReplanMethod.PLANNER}
 
 
 class OnlinePlanner:
@@ -64,7 +83,8 @@ class OnlinePlanner:
     ``spec`` is the base spec (its rated accelerations are replaced by the limits in use);
     ``planner`` any :class:`Planner` (default: the improved CTC); ``model`` the arm with the
     spec's payload for the filter's torque rows (loaded when the spec limits torque).
-    ``replans`` records every replan in order.
+    ``replans`` records every replan in order. With :attr:`WorkerMode.THREAD` call
+    :meth:`close` when done (it stops the worker thread).
     """
 
     def __init__(self, spec: ConstraintSpec, planner: Planner | None = None,
@@ -81,13 +101,26 @@ class OnlinePlanner:
         self.model = model
         self.limits_in_use = LimitsInUse(spec.acceleration_max_rad_s2, self.config)
         self._builder = ReferenceBuilder(planner, self.config)
+        threaded = self.config.worker is WorkerMode.THREAD
+        worker_model = load_model(spec.payload_kg) if threaded and model is not None \
+            else model
+        computer = StageComputer(self._builder, self.config, model, worker_model)
+        self._executor: Executor = ThreadExecutor(computer) if threaded \
+            else SimulatedExecutor(computer)
         self._filter: AdaptiveScalingFilter | None = None
         self._ref_acc = self.limits_in_use.acceleration_rad_s2.copy()
         self._target: np.ndarray | None = None
+        self._plan_target: np.ndarray | None = None
         self._pass_s = np.zeros(0)
         self._last_replan_s = -math.inf
         self._hold: np.ndarray | None = None
         self._planning_spec: ConstraintSpec | None = None
+        self._job: ReplanJob | None = None
+        self._early: list[StageOutcome] = []
+        self._jobs = 0
+        self._late_factor = 1.0
+        self._retries = 0
+        self.plan_in_use = PlanInUse.RUNNING
         self.replans: list[ReplanRecord] = []
 
     def planning_spec(self) -> ConstraintSpec:
@@ -104,6 +137,11 @@ class OnlinePlanner:
         """The reference the filter is playing (None before the first plan)."""
         return None if self._filter is None else self._filter.reference
 
+    @property
+    def replan_pending(self) -> bool:
+        """Whether a replan is being computed or waits for its switch instant."""
+        return self._job is not None
+
     # -- installing a reference ---------------------------------------------------------------
     def install(self, trajectory: JointTrajectory, target_waypoints_rad: np.ndarray,
                 limits: LimitEstimate | np.ndarray | None = None) -> None:
@@ -111,25 +149,25 @@ class OnlinePlanner:
         (N, n), the waypoints it passes after its start. Its limits are the ones in use."""
         self.limits_in_use.update(limits)
         self._target = np.array(target_waypoints_rad, dtype=float)
-        self._start_filter(trajectory, self._target, initial_rate=1.0,
-                           rate_max=self.config.filter.rate_max)
-
-    def _start_filter(self, trajectory: JointTrajectory, target: np.ndarray,
-                      initial_rate: float, rate_max: float) -> None:
-        filter_config = self.config.filter if rate_max == self.config.filter.rate_max \
-            else replace(self.config.filter, rate_max=rate_max)
-        candidate = AdaptiveScalingFilter(trajectory, self.planning_spec(), filter_config,
-                                          model=self.model, initial_rate=initial_rate)
-        if not candidate.start_viable:
+        scaling = AdaptiveScalingFilter(trajectory, self.planning_spec(), self.config.filter,
+                                        model=self.model, initial_rate=1.0)
+        if not scaling.start_viable:
             raise PlanningError(
-                "the new reference cannot be followed from the commanded state: its start "
-                "lies outside its controllable set under the limits in use",
+                "the installed trajectory cannot be followed: its start lies outside its "
+                "controllable set under the limits in use",
                 planner=str(trajectory.metadata.get("planner", "reference")),
                 status=PlanStatus.INFEASIBLE,
-                details={"capacity_b": candidate.capacity_b(candidate.sigma)})
-        self._filter = candidate
+                details={"capacity_b": scaling.capacity_b(scaling.sigma)})
+        self._use(scaling, self._target, waypoint_pass_times(
+            trajectory, self._target, self.config.period_s), PlanInUse.RUNNING)
+
+    def _use(self, scaling: AdaptiveScalingFilter, waypoints: np.ndarray, pass_s: np.ndarray,
+             plan: PlanInUse) -> None:
+        self._filter = scaling
+        self._plan_target = waypoints
         self._ref_acc = self.limits_in_use.acceleration_rad_s2.copy()
-        self._pass_s = waypoint_pass_times(trajectory, target, self.config.period_s)
+        self._pass_s = pass_s
+        self.plan_in_use = plan
 
     # -- the cycle ----------------------------------------------------------------------------
     def step(self, t_s: float, measured: MeasuredState, target_waypoints_rad: np.ndarray,
@@ -137,21 +175,40 @@ class OnlinePlanner:
         """The setpoint for time ``t_s`` (see the module docstring for what it does)."""
         acc = self.limits_in_use.update(limits)
         target = np.asarray(target_waypoints_rad, dtype=float)
-        record = None
+        record = self._switch_due(t_s, acc)
         trigger = self._trigger(t_s, target)
-        if trigger is not None:
-            record = self._replan(t_s, trigger, measured, target)
+        if trigger is ReplanTrigger.LIMITS_CHANGED \
+                and self.config.limit_replan is LimitReplan.RETIME:
+            record = self._retime(t_s, target)
+            trigger = None
         if self._filter is None:
-            return self._holding(t_s, measured, record)
-        out = self._filter.step(acc)
-        status = OnlineStatus.REPLANNED if record is not None and record.succeeded \
-            else OnlineStatus.FINISHED if out.status is FilterStatus.FINISHED \
-            else OnlineStatus.FOLLOWING
-        return Setpoint(t_s, out.position_rad, out.velocity_rad_s, out.acceleration_rad_s2,
-                        status, acc.copy(), out, record)
+            setpoint = self._holding(t_s, measured, record)
+        else:
+            out = self._filter.step(acc)
+            status = OnlineStatus.REPLANNED if record is not None and record.succeeded \
+                else OnlineStatus.FINISHED if out.status is FilterStatus.FINISHED \
+                else OnlineStatus.FOLLOWING
+            setpoint = Setpoint(t_s, out.position_rad, out.velocity_rad_s,
+                                out.acceleration_rad_s2, status, acc.copy(), out, record)
+        if trigger is not None:
+            self._request(t_s, trigger, target, acc)
+        return setpoint
+
+    def work(self) -> None:
+        """Let the worker compute (:attr:`WorkerMode.SIMULATED`: the loop's idle time
+        between cycles, outside ``step()``; a thread works on its own)."""
+        self._executor.work()
+
+    def close(self) -> None:
+        """Stop the worker (a pending replan is dropped)."""
+        if self._job is not None:
+            self._job.cancelled.set()
+        self._executor.close()
 
     def _trigger(self, t_s: float, target: np.ndarray) -> ReplanTrigger | None:
         if self._filter is None:
+            if self._job is not None:
+                return None
             if self._target is not None and np.array_equal(target, self._target) \
                     and t_s - self._last_replan_s < self.config.min_replan_interval_s:
                 return None  # the first plan failed: retry later
@@ -159,7 +216,7 @@ class OnlinePlanner:
         if self._target is None or target.shape != self._target.shape \
                 or not np.array_equal(target, self._target):
             return ReplanTrigger.TARGET_CHANGED
-        if self._filter.finished:
+        if self._filter.finished or self._job is not None:
             return None
         if t_s - self._last_replan_s < self.config.min_replan_interval_s:
             return None
@@ -177,47 +234,126 @@ class OnlinePlanner:
         return bool(ahead.size and ahead[0] - sigma < self.config.waypoint_defer_s
                     and ahead.size > 1)
 
-    def _remaining(self, target: np.ndarray, trigger: ReplanTrigger) -> np.ndarray:
-        if trigger is not ReplanTrigger.LIMITS_CHANGED or self._filter is None:
-            return target
-        passed = int(np.sum(self._pass_s <= self._filter.sigma + 1e-12))
-        return target[min(passed, target.shape[0] - 1):]
+    # -- replanning beside the loop -----------------------------------------------------------
+    def _stages(self, t_s: float, plans: tuple[PlanInUse, ...]) -> tuple[Stage, ...]:
+        """The stages of a replan from the event at ``t_s``: each one's switch instant a
+        whole number of cycles later (the leads stretched after a late plan)."""
+        cfg, dt = self.config, self.config.period_s
+        leads = {PlanInUse.CRITICAL_REFERENCE: cfg.first_answer_lead_s,
+                 PlanInUse.OPTIMISED: cfg.optimised_lead_s}
+        stages, at = [], t_s
+        for plan in plans:
+            at += dt * max(math.ceil(leads[plan] * self._late_factor / dt - 1e-9), 1)
+            stages.append(Stage(plan, at))
+        return tuple(stages)
 
-    # -- replanning ---------------------------------------------------------------------------
-    def _replan(self, t_s: float, trigger: ReplanTrigger, measured: MeasuredState,
-                target: np.ndarray) -> ReplanRecord:
-        """Plan from the commanded state (the measured position at rest before any plan)."""
-        if trigger is ReplanTrigger.LIMITS_CHANGED \
-                and self.config.limit_replan is LimitReplan.RETIME:
-            return self._retime(t_s, target)
-        q, qd, qdd = self._commanded_state(measured)
-        remaining = self._remaining(target, trigger)
-        mode = self.config.replan_mode
-        limits = tuple(self.limits_in_use.acceleration_rad_s2.tolist())
-        start = time.perf_counter()
-        try:
-            trajectory, rate_max, label = self._builder.build(q, qd, qdd, remaining, mode,
-                                                              self.planning_spec())
-            self._start_filter(trajectory, remaining, 1.0, rate_max)
-        except (PlanningError, ProblemError, WaypointError) as exc:
-            latency = time.perf_counter() - start
-            return self._record(ReplanRecord(
-                t_s, trigger, ReplanMethod(mode.value), self._builder.label(mode), False,
-                latency, acceleration_limits_rad_s2=limits,
-                remaining_waypoints=int(remaining.shape[0]), error=str(exc)), target)
-        latency = time.perf_counter() - start
-        return self._record(ReplanRecord(t_s, trigger, ReplanMethod(mode.value), label, True,
-                                         latency, trajectory.duration_s, limits,
-                                         int(remaining.shape[0])), target)
+    def _request(self, t_s: float, trigger: ReplanTrigger, target: np.ndarray,
+                 acc: np.ndarray, plans: tuple[PlanInUse, ...] | None = None) -> None:
+        """Start a replan from this cycle's state (after its setpoint) toward ``target``."""
+        if self._job is not None:
+            self._job.cancelled.set()
+        if plans is None:
+            plans = (PlanInUse.CRITICAL_REFERENCE,) \
+                if self.config.replan_mode is ReplanMode.REFERENCE \
+                else (PlanInUse.CRITICAL_REFERENCE, PlanInUse.OPTIMISED)
+        follows = self._follows(target)
+        origin = Origin(t_s + self.config.period_s,
+                        None if self._filter is None
+                        else self._executor.computer.private_copy(self._filter),
+                        self._hold_position(),
+                        self._plan_target if follows else None,
+                        self._pass_s if follows else None)
+        self._jobs += 1
+        self._job = ReplanJob(self._jobs, trigger, t_s, origin, self._stages(t_s, plans),
+                              target, self.planning_spec(), acc.copy())
+        self._target = target
+        self._last_replan_s = t_s
+        self._early = []
+        self._executor.submit(self._job)
 
-    def _commanded_state(self, measured: MeasuredState,
-                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """q, qd, qdd (each (n,)) a replan starts from: the filter's setpoint, or the
-        measured position at rest before any plan."""
-        if self._filter is not None:
-            return self._filter.current_state()
-        q = np.asarray(measured.position_rad, dtype=float)
-        return q, np.zeros_like(q), np.zeros_like(q)
+    def _follows(self, target: np.ndarray) -> bool:
+        """Whether the running plan goes to ``target``: its waypoints are the target's last."""
+        mine = self._plan_target
+        if self._filter is None or mine is None or mine.shape[1:] != target.shape[1:] \
+                or mine.shape[0] > target.shape[0]:
+            return False
+        return bool(np.array_equal(mine, target[target.shape[0] - mine.shape[0]:]))
+
+    def _hold_position(self) -> np.ndarray | None:
+        return None if self._hold is None else self._hold.copy()
+
+    def _switch_due(self, t_s: float, acc: np.ndarray) -> ReplanRecord | None:
+        """Install the finished plan whose switch instant is now; drop (and ask again for)
+        one that came late or was predicted with limits no longer in use."""
+        job = self._job
+        if job is None:
+            return None
+        dt = self.config.period_s
+        outcomes = self._early + [o for o in self._executor.ready(t_s, dt) if o.job is job]
+        self._early = [o for o in outcomes if o.stage.switch_time_s > t_s + 0.5 * dt]
+        record = None
+        for outcome in outcomes:
+            if outcome in self._early:
+                continue
+            record = self._take(outcome, t_s, acc)
+            if self._job is not job:
+                break
+        if self._job is job and not np.array_equal(acc, job.limits_rad_s2):
+            record = record or self._drop(job, t_s, "the limits in use changed before its "
+                                                     "switch instant", acc)
+        return record
+
+    def _take(self, outcome: StageOutcome, t_s: float, acc: np.ndarray) -> ReplanRecord:
+        job, stage = outcome.job, outcome.stage
+        if not outcome.succeeded:
+            self._job = None
+            return self._record(outcome, t_s, False, outcome.error)
+        if t_s > stage.switch_time_s + 0.5 * self.config.period_s:
+            return self._drop(job, t_s, f"late: ready {t_s - stage.switch_time_s:.4f} s after "
+                                        "its switch instant", acc, outcome)
+        assert outcome.scaling is not None
+        self._use(outcome.scaling, outcome.waypoints_rad, outcome.pass_s, stage.plan)
+        self._late_factor = 1.0
+        self._retries = 0
+        if stage is job.stages[-1]:
+            self._job = None
+        return self._record(outcome, t_s, True, None)
+
+    def _drop(self, job: ReplanJob, t_s: float, reason: str, acc: np.ndarray,
+              outcome: StageOutcome | None = None) -> ReplanRecord:
+        """Drop ``job`` and, within ``late_retries``, ask again for the stages it had left
+        (a late plan with twice the lead)."""
+        job.cancelled.set()
+        self._job = None
+        since = outcome.stage.switch_time_s if outcome is not None else t_s
+        left = tuple(s.plan for s in job.stages if s.switch_time_s >= since)
+        record = self._record(outcome, t_s, False, reason, job)
+        if left and self._retries < self.config.late_retries:
+            self._retries += 1
+            if outcome is not None:
+                self._late_factor *= 2.0
+            self._request(t_s, job.trigger, job.target_rad, acc, left)
+        return record
+
+    def _record(self, outcome: StageOutcome | None, t_s: float, succeeded: bool,
+                error: str | None, job: ReplanJob | None = None) -> ReplanRecord:
+        """The record of a stage taken or dropped (the job's first stage when no outcome)."""
+        job = job if job is not None else outcome.job if outcome is not None else None
+        assert job is not None
+        plan = outcome.stage.plan if outcome is not None else job.stages[0].plan
+        waypoints = outcome.waypoints_rad if outcome is not None else job.target_rad
+        start = outcome.start if outcome is not None else None
+        q, qd, qdd = ((), (), ()) if start is None else (tuple(x.tolist()) for x in start)
+        duration = outcome.scaling.reference.duration_s \
+            if succeeded and outcome is not None and outcome.scaling is not None else None
+        record = ReplanRecord(
+            t_s, job.trigger, METHOD_OF[plan], self._builder.label_of(plan), succeeded,
+            outcome.compute_s if outcome is not None else float("nan"), duration,
+            tuple(job.limits_rad_s2.tolist()), int(waypoints.shape[0]), error,
+            self.plan_in_use, job.event_time_s, q, qd, qdd,
+            tuple(tuple(w) for w in waypoints.tolist()))
+        self.replans.append(record)
+        return record
 
     def _retime(self, t_s: float, target: np.ndarray) -> ReplanRecord:
         """A new time law along the current reference under the limits in use."""
@@ -228,31 +364,31 @@ class OnlinePlanner:
         self._filter.retime(self.config.reference_rate_max)
         latency = time.perf_counter() - start
         self._ref_acc = acc.copy()
-        remaining = int(np.sum(self._pass_s > self._filter.sigma))
-        return self._record(ReplanRecord(t_s, ReplanTrigger.LIMITS_CHANGED,
-                                         ReplanMethod.RETIME, RETIME_LABEL, True,
-                                         latency, self._filter.reference.duration_s,
-                                         tuple(acc.tolist()), remaining), target)
-
-    def _record(self, record: ReplanRecord, target: np.ndarray) -> ReplanRecord:
         self._target = target
-        self._last_replan_s = record.time_s
+        self._last_replan_s = t_s
+        self.plan_in_use = PlanInUse.RETIMED
+        remaining = int(np.sum(self._pass_s > self._filter.sigma))
+        record = ReplanRecord(t_s, ReplanTrigger.LIMITS_CHANGED, ReplanMethod.RETIME,
+                              RETIME_LABEL, True, latency, self._filter.reference.duration_s,
+                              tuple(acc.tolist()), remaining, plan_in_use=PlanInUse.RETIMED,
+                              event_time_s=t_s)
         self.replans.append(record)
         return record
 
     def plan_latency(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
-                     target_waypoints_rad: np.ndarray, mode: ReplanMode,
-                     ) -> tuple[float, bool]:
-        """Wall time [s] of one replan from (q, qd, qdd) to the target under the limits in
-        use, without touching the running motion; and whether it succeeded."""
+                     target_waypoints_rad: np.ndarray,
+                     plan: PlanInUse = PlanInUse.CRITICAL_REFERENCE) -> tuple[float, bool]:
+        """Wall time [s] of one replan stage from (q, qd, qdd) to the target under the
+        limits in use (new reference, its filter, its waypoint pass times), without
+        touching the running motion; and whether it succeeded."""
         start = time.perf_counter()
         ok = True
+        target = np.asarray(target_waypoints_rad, dtype=float)
         try:
-            trajectory, rate_max, _ = self._builder.build(
-                q, qd, qdd, np.asarray(target_waypoints_rad), mode, self.planning_spec())
-            AdaptiveScalingFilter(trajectory, self.planning_spec(),
-                                  replace(self.config.filter, rate_max=rate_max),
-                                  model=self.model)
+            trajectory, rate_max, _ = self._builder.build_stage(plan, q, qd, qdd, target,
+                                                                self.planning_spec())
+            self._executor.computer.new_filter(trajectory, self.planning_spec(), rate_max)
+            waypoint_pass_times(trajectory, target, self.config.period_s)
         except ToolkitError:
             ok = False
         return time.perf_counter() - start, ok
@@ -268,4 +404,4 @@ class OnlinePlanner:
     def __repr__(self) -> str:
         return (f"OnlinePlanner(planner={self.planner.name!r}, "
                 f"mode={self.config.replan_mode.value}, replans={len(self.replans)}, "
-                f"reference={self.reference!r})")
+                f"plan_in_use={self.plan_in_use.value}, reference={self.reference!r})")

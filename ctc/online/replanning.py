@@ -12,6 +12,7 @@ limits allow. :attr:`ReplanMode.PLANNER` hands the problem to the configured
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
@@ -21,16 +22,18 @@ from ctc.core.spec import ConstraintSpec
 from ctc.core.trajectory import JointTrajectory
 from ctc.core.waypoints import Waypoints
 from ctc.errors import PlanningError
-from ctc.online.config import OnlineConfig, ReplanMode
+from ctc.online.config import OnlineConfig, PlanInUse, ReplanMode
 from ctc.online.scaling_filter.reference import PiecewiseEvaluator
 from ctc.planners.base import Planner, PlanStatus
 from ctc.planners.heuristics import heuristic_velocities, static_limits
+from ctc.planners.improved.planner import ImprovedCtcPlanner
 from ctc.planners.improved.reference import (
     ReferenceTask,
     critical_durations,
     reference_path,
     segment_coefficients,
 )
+from ctc.planners.improved.search import ReferenceSeed
 from ctc.topp.feasibility import polynomial_range
 
 REFERENCE_LABEL = "online-reference"
@@ -169,6 +172,28 @@ class ReferenceBuilder:
     def __init__(self, planner: Planner, config: OnlineConfig) -> None:
         self.planner = planner
         self.config = config
+        self._optimiser = _budgeted(planner, config.planner_budget_s)
+
+    def label_of(self, plan: PlanInUse) -> str:
+        """Who makes the plans of a replan stage."""
+        return REFERENCE_LABEL if plan is PlanInUse.CRITICAL_REFERENCE else self.planner.name
+
+    def build_stage(self, plan: PlanInUse, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
+                    remaining: np.ndarray, spec: ConstraintSpec,
+                    warm_start: ReferenceSeed | None = None,
+                    ) -> tuple[JointTrajectory, float, str]:
+        """A stage's new reference from (q, qd, qdd) through ``remaining`` (N, n): the
+        critical reference, or the planner's plan, the improved CTC's swarm seeded with
+        ``warm_start`` (the running plan) and under the budget; with the filter's rate
+        limit and who made it."""
+        if plan is PlanInUse.CRITICAL_REFERENCE:
+            return self.build(q, qd, qdd, remaining, ReplanMode.REFERENCE, spec)
+        problem = self._problem(np.vstack([q[None, :], remaining]), spec, qd, qdd)
+        if isinstance(self._optimiser, ImprovedCtcPlanner) and problem.path is None:
+            result = self._optimiser.plan_from(problem, warm_start)
+        else:
+            result = self._optimiser.plan(problem)
+        return result.trajectory, self.config.filter.rate_max, self.planner.name
 
     def label(self, mode: ReplanMode) -> str:
         """Who makes the references of ``mode``."""
@@ -207,3 +232,12 @@ class ReferenceBuilder:
             self.config.reference_candidates)
         path, _ = reference_path(task, durations, velocities[1:-1])
         return path
+
+
+def _budgeted(planner: Planner, budget_s: float | None) -> Planner:
+    """The improved CTC with its swarm under a wall-time budget [s] (None: as given); other
+    planners as given."""
+    if budget_s is None or not isinstance(planner, ImprovedCtcPlanner):
+        return planner
+    swarm = replace(planner.config.swarm, time_budget_s=budget_s)
+    return ImprovedCtcPlanner(replace(planner.config, swarm=swarm))
