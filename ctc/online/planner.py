@@ -69,6 +69,7 @@ from ctc.online.replanning import ReferenceBuilder, waypoint_pass_times
 from ctc.online.scaling_filter.config import FilterStatus
 from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
 from ctc.planners.base import Planner, PlanStatus
+from ctc.planners.improved.search import ReferenceSeed
 from ur5e.errors import ToolkitError
 from ur5e.model import UR5eModel, load_model
 
@@ -359,6 +360,7 @@ class OnlinePlanner:
         """A new time law along the current reference under the limits in use."""
         assert self._filter is not None
         acc = self.limits_in_use.acceleration_rad_s2
+        q, qd, qdd = (tuple(x.tolist()) for x in self._filter.current_state())
         start = time.perf_counter()
         self._filter.set_limits(acc)
         self._filter.retime(self.config.reference_rate_max)
@@ -368,10 +370,13 @@ class OnlinePlanner:
         self._last_replan_s = t_s
         self.plan_in_use = PlanInUse.RETIMED
         remaining = int(np.sum(self._pass_s > self._filter.sigma))
+        ahead = () if self._plan_target is None else tuple(
+            tuple(w) for w in self._plan_target[self._plan_target.shape[0] - remaining:]
+            .tolist())
         record = ReplanRecord(t_s, ReplanTrigger.LIMITS_CHANGED, ReplanMethod.RETIME,
                               RETIME_LABEL, True, latency, self._filter.reference.duration_s,
-                              tuple(acc.tolist()), remaining, plan_in_use=PlanInUse.RETIMED,
-                              event_time_s=t_s)
+                              tuple(acc.tolist()), remaining, None, PlanInUse.RETIMED, t_s,
+                              q, qd, qdd, ahead)
         self.replans.append(record)
         return record
 
@@ -380,14 +385,25 @@ class OnlinePlanner:
                      plan: PlanInUse = PlanInUse.CRITICAL_REFERENCE) -> tuple[float, bool]:
         """Wall time [s] of one replan stage from (q, qd, qdd) to the target under the
         limits in use (new reference, its filter, its waypoint pass times), without
-        touching the running motion; and whether it succeeded."""
+        touching the running motion; and whether it succeeded. The planner's stage is
+        warm-started from the critical reference from the same state (built untimed)."""
+        target = np.asarray(target_waypoints_rad, dtype=float)
+        spec = self.planning_spec()
+        seed = None
+        if plan is PlanInUse.OPTIMISED:
+            try:
+                reference, _, _ = self._builder.build_stage(PlanInUse.CRITICAL_REFERENCE, q,
+                                                            qd, qdd, target, spec)
+                seed = ReferenceSeed(np.diff(reference.breaks_s),
+                                     reference.velocity(reference.breaks_s[1:-1]))
+            except ToolkitError:
+                seed = None
         start = time.perf_counter()
         ok = True
-        target = np.asarray(target_waypoints_rad, dtype=float)
         try:
             trajectory, rate_max, _ = self._builder.build_stage(plan, q, qd, qdd, target,
-                                                                self.planning_spec())
-            self._executor.computer.new_filter(trajectory, self.planning_spec(), rate_max)
+                                                                spec, seed)
+            self._executor.computer.new_filter(trajectory, spec, rate_max)
             waypoint_pass_times(trajectory, target, self.config.period_s)
         except ToolkitError:
             ok = False

@@ -20,7 +20,6 @@ outcome as soon as it is done.
 from __future__ import annotations
 
 import copy
-import math
 import threading
 import time
 from collections import deque
@@ -170,7 +169,7 @@ class StageComputer:
             q = np.array(origin.rest_rad, dtype=float)
             return (q, np.zeros_like(q), np.zeros_like(q)), 0.0
         scaling = origin.scaling
-        cycles = int(round((switch_time_s - origin.next_time_s) / self.config.period_s)) + 1
+        cycles = round((switch_time_s - origin.next_time_s) / self.config.period_s) + 1
         out = None
         for _ in range(max(cycles, 1)):
             out = scaling.step(limits)
@@ -288,7 +287,3 @@ class ThreadExecutor:
 
 Executor = SimulatedExecutor | ThreadExecutor
 
-
-def lead_cycles(lead_s: float, period_s: float) -> int:
-    """Whole cycles (>= 1) from an event to a switch instant ``lead_s`` later."""
-    return max(int(math.ceil(lead_s / period_s - 1e-9)), 1)

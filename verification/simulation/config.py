@@ -15,7 +15,7 @@ from enum import Enum
 
 from ctc.core.spec import ConstraintSpec, load_spec
 from ctc.core.validate import Rule, check_fields, check_range, require
-from ctc.online.config import ReplanMode
+from ctc.online.config import ReplanMode, WorkerMode
 from ctc.online.ekf import EkfConfig
 from ctc.planners.base import PlannerKind
 from ur5e.parameters import EFFORT_LIMITS_NM, NUM_JOINTS
@@ -129,6 +129,8 @@ class SimulationConfig:
     latency_samples: int = 1000
     step_latency_cycles: int = 1000
     record_series: bool = True
+    worker: WorkerMode = WorkerMode.SIMULATED
+    planner_budget_s: float | None = 0.02
 
     def __post_init__(self) -> None:
         check_fields(self, Rule.POSITIVE, "period_s", "max_time_s")
@@ -149,7 +151,8 @@ class SimulationConfig:
         return {
             "scenario": self.scenario.value, "planner": self.planner.value,
             "spec": self.spec.name, "period_s": self.period_s,
-            "replan_mode": self.replan_mode.value,
+            "replan_mode": self.replan_mode.value, "worker": self.worker.value,
+            "planner_budget_s": self.planner_budget_s,
             "plant_payload_kg": self.plant_payload_kg,
             "controller": self.gains.summary(),
             "position_noise_std_rad": self.position_noise_std_rad,

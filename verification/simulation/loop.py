@@ -35,7 +35,7 @@ from ctc.core.problem import PlanningProblem
 from ctc.core.spec import ConstraintSpec
 from ctc.core.trajectory import JointTrajectory
 from ctc.core.waypoints import TABLE1
-from ctc.online.config import OnlineConfig, OnlineStatus
+from ctc.online.config import OnlineConfig, OnlineStatus, PlanInUse, ReplanMode, WorkerMode
 from ctc.online.ekf import AccelerationLimitEstimator
 from ctc.online.planner import OnlinePlanner
 from ctc.online.records import MeasuredState
@@ -45,6 +45,7 @@ from ur5e.model import load_model
 from ur5e.parameters import NUM_JOINTS
 from verification.simulation.config import Scenario, SimulationConfig
 from verification.simulation.latency import LatencyStats
+from verification.simulation.offline_gap import plan_gaps
 from verification.simulation.plant import (
     MIN_PAYLOAD_BODY_KG,
     ClosedLoop,
@@ -69,6 +70,8 @@ if TYPE_CHECKING:
     from ctc.online.records import Setpoint
 
 N = NUM_JOINTS
+# the planner's replan stage is timed from this many states at most (each ~10-100 ms)
+OPTIMISED_SAMPLES = 200
 
 
 def replan_planner(kind: PlannerKind) -> Planner:
@@ -102,9 +105,10 @@ class ClosedLoopSimulation:
         self.config = config
         self.offline_planner = make_planner(config.planner)
         self.planner = planner or replan_planner(config.planner)
-        self.online_config = online_config or OnlineConfig(period_s=config.period_s,
-                                                           replan_mode=config.replan_mode,
-                                                           sigma_margin=config.ekf.sigma_margin)
+        self.online_config = online_config or OnlineConfig(
+            period_s=config.period_s, replan_mode=config.replan_mode,
+            sigma_margin=config.ekf.sigma_margin, worker=config.worker,
+            planner_budget_s=config.planner_budget_s)
         spec = config.spec
         self.planning_model = load_model(spec.payload_kg) if spec.torque_max_Nm is not None \
             else None
@@ -171,8 +175,11 @@ class ClosedLoopSimulation:
                        estimator.estimate() if self.plans_with_estimate else None)
         self._start_at_rest(loop)
         run = _Run(loop, estimator, online, CycleRecord())
-        with garbage_collection_paused(collect_first=True):
-            self._cycles(run)
+        try:
+            with garbage_collection_paused(collect_first=True):
+                self._cycles(run)
+        finally:
+            online.close()
         return self._result(run, offline)
 
     def _start_at_rest(self, loop: ClosedLoop) -> None:
@@ -190,9 +197,13 @@ class ClosedLoopSimulation:
     def _cycles(self, run: _Run) -> None:
         """Every control cycle, until the motion has settled or the time is up."""
         cfg = self.config
+        paced = cfg.worker is WorkerMode.THREAD
+        started = time.perf_counter()
         k = 0
         while True:
             t = k * cfg.period_s
+            if paced:  # a worker thread works in wall time: the loop keeps the 500 Hz pace
+                _sleep_until(started + t)
             setpoint = self._cycle(run, t)
             if setpoint.status is OnlineStatus.FINISHED and run.finished_at is None:
                 run.finished_at = t
@@ -218,6 +229,7 @@ class ClosedLoopSimulation:
         start = time.perf_counter()
         setpoint = run.online.step(t, measured, self.target_at(t), limits_arg)
         rec.step_s.append(time.perf_counter() - start)
+        run.online.work()  # the worker's share of the cycle, outside step()
         rec.measured.append(measured)
         rec.limits_arg.append(limits_arg)
         rec.replanned.append(setpoint.replan is not None)
@@ -285,8 +297,14 @@ class ClosedLoopSimulation:
         drop_time_s = cfg.limit_drop_time_s if cfg.scenario is Scenario.LIMIT_DROP else None
         violations, details = verify_commanded(s, drop_time_s, self.spec_in_force)
         ee_norm = np.linalg.norm(s.ee_error_mm, axis=1)
-        actual = [r.latency_s for r in run.online.replans]
+        actual = [r.latency_s for r in run.online.replans if r.succeeded]
         shadow = shadow_replan_latency(self, rec)
+        optimised = None
+        if cfg.replan_mode is ReplanMode.PLANNER and cfg.scenario is not Scenario.LIMIT_DROP:
+            optimised = shadow_replan_latency(self, rec, PlanInUse.OPTIMISED,
+                                              min(cfg.latency_samples, OPTIMISED_SAMPLES))
+        records = tuple(r.to_dict() for r in run.online.replans)
+        gaps = tuple(g.to_dict() for g in plan_gaps(records, cfg.spec, run.finished_at))
         steps = step_latencies(self, rec, offline)
         return SimulationResult(
             cfg, run.finished_at, float(s.time_s[-1]), int(s.time_s.size),
@@ -295,12 +313,20 @@ class ClosedLoopSimulation:
             violation_cycles(cfg.spec, s.qd_cmd_rad_s, s.qdd_cmd_rad_s2, s.true_limit_rad_s2),
             violation_cycles(cfg.spec, s.qd_cmd_rad_s, s.qdd_cmd_rad_s2,
                              s.limits_in_use_rad_s2),
-            tuple(r.to_dict() for r in run.online.replans), shadow,
-            LatencyStats.of(actual, "the replans the run made (wall time)"),
+            records, shadow,
+            LatencyStats.of(actual, "the replan stages the run made (wall time of each, "
+                                    "computed beside the loop)"),
             steps[0], steps[1],
             LatencyStats.of(rec.ekf_s, "AccelerationLimitEstimator.observe, every cycle"),
             status_counts(s.filter_status), ekf_figures(s, drop_time_s),
-            saturated_cycles(s.torque_Nm), s if cfg.record_series else None)
+            saturated_cycles(s.torque_Nm), s if cfg.record_series else None, optimised, gaps)
+
+
+def _sleep_until(wall_s: float) -> None:
+    """Wait until ``time.perf_counter()`` reaches ``wall_s`` (no wait when it is past)."""
+    left = wall_s - time.perf_counter()
+    if left > 0.0:
+        time.sleep(left)
 
 
 def simulate(config: SimulationConfig) -> SimulationResult:

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ctc.core.trajectory import JointTrajectory
-from ctc.online.config import ReplanMethod, ReplanMode
+from ctc.online.config import PlanInUse, ReplanMethod
 from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
 from verification.simulation.config import Scenario
 from verification.simulation.latency import LatencyStats
@@ -36,15 +36,19 @@ def _replay_steps(sim: ClosedLoopSimulation, rec: CycleRecord, offline: JointTra
     to ``every`` and, for the cycles without a replan, to ``plain``."""
     online = sim.online_planner()
     online.install(offline, sim.target_at(0.0), rec.limits_arg[0])
-    with garbage_collection_paused():
-        for t, measured, target, limits in zip(rec.t, rec.measured, rec.targets,
-                                               rec.limits_arg):
-            start = time.perf_counter()
-            setpoint = online.step(t, measured, target, limits)
-            elapsed = time.perf_counter() - start
-            every.append(elapsed)
-            if setpoint.replan is None:
-                plain.append(elapsed)
+    try:
+        with garbage_collection_paused():
+            for t, measured, target, limits in zip(rec.t, rec.measured, rec.targets,
+                                                   rec.limits_arg):
+                start = time.perf_counter()
+                setpoint = online.step(t, measured, target, limits)
+                elapsed = time.perf_counter() - start
+                online.work()
+                every.append(elapsed)
+                if setpoint.replan is None:
+                    plain.append(elapsed)
+    finally:
+        online.close()
 
 
 def step_latencies(sim: ClosedLoopSimulation, rec: CycleRecord, offline: JointTrajectory,
@@ -74,39 +78,47 @@ def _sampled_cycles(rec: CycleRecord, count: int) -> np.ndarray | None:
     return moving[np.linspace(0, moving.size - 1, count).round().astype(int)]
 
 
-def shadow_replan_latency(sim: ClosedLoopSimulation, rec: CycleRecord) -> LatencyStats:
-    """Replans timed from ``latency_samples`` commanded states of the run.
+def shadow_replan_latency(sim: ClosedLoopSimulation, rec: CycleRecord,
+                          plan: PlanInUse = PlanInUse.CRITICAL_REFERENCE,
+                          samples: int | None = None) -> LatencyStats:
+    """Replan stages timed from ``samples`` (default ``latency_samples``) commanded states
+    of the run.
 
-    target-change and table1 time the replan a new target makes (the planner, or the
-    critical reference) toward the target in force at that cycle, limit-drop the retime
-    a change of limits makes; every sampled cycle is one where the arm moves, sampled
-    evenly (cycles repeat when the motion has fewer than the samples asked for). Only
-    successful replans count. The run itself is not touched.
+    target-change and table1 time the stage ``plan`` of the replan a new target makes (the
+    first answer, the critical reference, or the planner's plan warm-started from it)
+    toward the target in force at that cycle, limit-drop the retime a change of limits
+    makes; every sampled cycle is one where the arm moves, sampled evenly (cycles repeat
+    when the motion has fewer than the samples asked for). Only successful replans count.
+    The run itself is not touched.
     """
     cfg = sim.config
-    if cfg.latency_samples == 0:
+    count = cfg.latency_samples if samples is None else samples
+    if count == 0:
         return LatencyStats.of([], "not measured (latency_samples = 0)")
-    picks = _sampled_cycles(rec, cfg.latency_samples)
+    picks = _sampled_cycles(rec, count)
     if picks is None:
         return LatencyStats.of([], "no moving cycle to replan from")
     if cfg.scenario is Scenario.LIMIT_DROP:
         return retime_latency(sim, rec, picks)
     shadow = sim.online_planner()
-    samples: list[float] = []
+    timed: list[float] = []
     failed: list[float] = []
     attempts = 0
-    while len(samples) < cfg.latency_samples \
-            and attempts < SHADOW_PASSES * cfg.latency_samples:
-        k = picks[attempts % picks.size]
-        attempts += 1
-        latency, ok = shadow.plan_latency(rec.q_cmd[k], rec.qd_cmd[k], rec.qdd_cmd[k],
-                                          rec.targets[k], cfg.replan_mode)
-        (samples if ok else failed).append(latency)
-    label = "planner" if cfg.replan_mode is ReplanMode.PLANNER else "critical reference"
-    return LatencyStats.of(samples, f"successful replans ({label}: {sim.planner.name} "
-                                    f"-> new reference + filter) from commanded states "
-                                    f"of the run; {len(failed)} of {attempts} attempts "
-                                    "raised and are not counted")
+    try:
+        while len(timed) < count and attempts < SHADOW_PASSES * count:
+            k = picks[attempts % picks.size]
+            attempts += 1
+            latency, ok = shadow.plan_latency(rec.q_cmd[k], rec.qd_cmd[k], rec.qdd_cmd[k],
+                                              rec.targets[k], plan)
+            (timed if ok else failed).append(latency)
+    finally:
+        shadow.close()
+    label = "critical reference, the first answer" if plan is PlanInUse.CRITICAL_REFERENCE \
+        else f"{sim.planner.name} warm-started from the critical reference"
+    return LatencyStats.of(timed, f"successful replan stages ({label} -> new reference + "
+                                  f"filter + waypoint pass times) from commanded states "
+                                  f"of the run; {len(failed)} of {attempts} attempts "
+                                  "raised and are not counted")
 
 
 def retime_latency(sim: ClosedLoopSimulation, rec: CycleRecord,

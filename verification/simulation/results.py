@@ -113,10 +113,14 @@ class SimulationResult:
     ekf: dict
     saturated_cycles: int
     series: SimulationSeries | None
+    optimised_replan_latency: LatencyStats | None = None
+    plan_gaps: tuple[dict, ...] = ()
 
     @property
     def successful_replans(self) -> int:
-        return sum(1 for r in self.replans if r["succeeded"] and r["trigger"] != "initial")
+        """Events (a new target, new limits) answered by at least one new plan."""
+        return len({r["event_time_s"] for r in self.replans
+                    if r["succeeded"] and r["trigger"] != "initial"})
 
     def to_dict(self, series: bool = True) -> dict:
         """JSON-able: the headline figures (``ee_error_max_mm``, ``commanded_violations``,
@@ -135,6 +139,9 @@ class SimulationResult:
             "step_latency_s": self.step_latency.to_dict(),
             "step_latency_all_cycles_s": self.step_latency_all.to_dict(),
             "actual_replan_latency_s": self.actual_replan_latency.to_dict(),
+            "optimised_replan_latency_s": None if self.optimised_replan_latency is None
+            else self.optimised_replan_latency.to_dict(),
+            "plan_gaps": list(self.plan_gaps),
             "ekf_latency_s": self.ekf_latency.to_dict(),
             "motion_end_s": self.motion_end_s,
             "simulated_s": self.simulated_s,

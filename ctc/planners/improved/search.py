@@ -20,6 +20,7 @@ import numpy as np
 from ctc.core.path import JointPath, spline_path
 from ctc.core.spec import ConstraintSpec
 from ctc.errors import PlanningError
+from ctc.planners.base import PlanStatus
 from ctc.planners.heuristics import heuristic_velocities, static_limits
 from ctc.planners.improved.config import ImprovedCtcConfig, ReferenceObjective
 from ctc.planners.improved.grid_retiming import GridRetimer
@@ -106,7 +107,8 @@ class SearchBox:
         if d.shape != (M,) or v.shape != (max(M - 1, 0), n) or not np.all(d > 0.0):
             raise PlanningError(f"the warm start ({seed.label}) has durations {d.shape} and "
                                 f"velocities {v.shape}, the task {M} segments of {n} joints",
-                                planner="improved", details={"segments": M})
+                                planner="improved", status=PlanStatus.INVALID_INPUT,
+                                details={"segments": M})
         x = np.concatenate([np.log(d / self.durations0_s), v.reshape(-1)])
         return np.clip(x, self.lower, self.upper)
 

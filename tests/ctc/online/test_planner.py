@@ -15,6 +15,7 @@ from ctc.online.config import (
     LimitReplan,
     OnlineConfig,
     OnlineStatus,
+    PlanInUse,
     ReplanMethod,
     ReplanMode,
     ReplanTrigger,
@@ -82,13 +83,17 @@ def test_target_change_replans_from_the_commanded_state(improved_table1, mode):
     setpoints = run(online, lambda t: NEW_TARGET if t >= 0.4 - 1e-12 else
                     TABLE1.positions_rad[1:])
     replans = [r for r in online.replans if r.succeeded]
-    assert len(replans) == 1 and replans[0].trigger is ReplanTrigger.TARGET_CHANGED
-    assert replans[0].method is ReplanMethod(mode.value)
-    k = next(i for i, s in enumerate(setpoints) if s.replan is not None)
-    before, at = setpoints[k - 1], setpoints[k]
-    assert np.allclose(at.position_rad, before.position_rad + DT * before.velocity_rad_s,
-                       atol=DT * DT * 10.0)
-    assert np.allclose(at.velocity_rad_s, before.velocity_rad_s, atol=DT * 2 * 6.28)
+    plans = [PlanInUse.CRITICAL_REFERENCE] + ([PlanInUse.OPTIMISED]
+                                              if mode is ReplanMode.PLANNER else [])
+    assert [r.plan_in_use for r in replans] == plans
+    assert all(r.trigger is ReplanTrigger.TARGET_CHANGED for r in replans)
+    assert all(r.event_time_s == pytest.approx(0.4) for r in replans)
+    assert replans[-1].method is ReplanMethod(mode.value)
+    for k in (i for i, s in enumerate(setpoints) if s.replan is not None):
+        before, at = setpoints[k - 1], setpoints[k]
+        assert np.allclose(at.position_rad, before.position_rad + DT * before.velocity_rad_s,
+                           atol=DT * DT * 10.0)
+        assert np.allclose(at.velocity_rad_s, before.velocity_rad_s, atol=DT * 2 * 6.28)
     assert np.allclose(setpoints[-1].position_rad, NEW_TARGET[-1], atol=1e-9)
     assert np.allclose(setpoints[-1].velocity_rad_s, 0.0)
     assert worst_excess(setpoints, KINEMATIC) <= 1e-9
@@ -137,13 +142,15 @@ class FailingPlanner(Planner):
 
 
 def test_failed_replan_keeps_the_running_reference(improved_table1):
-    """When the planner raises, the record says so and the motion goes on to the old goal."""
+    """When the planner raises, the record says so and the first answer (the critical
+    reference to the new goal) stays in use and takes the arm there."""
     online = OnlinePlanner(KINEMATIC, FailingPlanner())
     online.install(improved_table1, TABLE1.positions_rad[1:])
     setpoints = run(online, lambda t: NEW_TARGET if t >= 0.2 else TABLE1.positions_rad[1:])
     failed = [r for r in online.replans if not r.succeeded]
     assert failed and failed[0].error is not None and "no plan" in failed[0].error
-    assert np.allclose(setpoints[-1].position_rad, TABLE1.positions_rad[-1], atol=1e-9)
+    assert failed[0].plan_in_use is PlanInUse.CRITICAL_REFERENCE
+    assert np.allclose(setpoints[-1].position_rad, NEW_TARGET[-1], atol=1e-9)
 
 
 def test_first_plan_from_rest_without_an_installed_plan():
