@@ -200,6 +200,14 @@ class OnlinePlanner:
         between cycles, outside ``step()``; a thread works on its own)."""
         self._executor.work()
 
+    def wait_for_worker(self, timeout_s: float = 30.0) -> None:
+        """Until every submitted replan is computed (tests, shutdown): the simulated worker
+        computes now, a thread is waited for."""
+        if isinstance(self._executor, ThreadExecutor):
+            self._executor.wait(timeout_s)
+        else:
+            self._executor.work()
+
     def close(self) -> None:
         """Stop the worker (a pending replan is dropped)."""
         if self._job is not None:
@@ -352,7 +360,8 @@ class OnlinePlanner:
             outcome.compute_s if outcome is not None else float("nan"), duration,
             tuple(job.limits_rad_s2.tolist()), int(waypoints.shape[0]), error,
             self.plan_in_use, job.event_time_s, q, qd, qdd,
-            tuple(tuple(w) for w in waypoints.tolist()))
+            tuple(tuple(w) for w in waypoints.tolist()),
+            outcome.ready_s if outcome is not None else None)
         self.replans.append(record)
         return record
 

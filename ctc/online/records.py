@@ -31,7 +31,9 @@ class ReplanRecord:
     ``duration_s`` the new reference's length in its own time; ``plan_in_use`` which plan
     the loop plays after it; ``start_*`` the state (n,) the new plan starts from and
     ``waypoints_rad`` (N, n) those it passes (for comparing it with an offline plan from
-    the same state); ``error`` the reason when it failed.
+    the same state); ``ready_s`` the wall time from the start of the replan's computation
+    to this plan being ready (a loop in real time can switch to it when ``ready_s`` is at
+    most ``time_s - event_time_s``); ``error`` the reason when it failed.
     """
 
     time_s: float
@@ -50,6 +52,7 @@ class ReplanRecord:
     start_velocity_rad_s: tuple[float, ...] = ()
     start_acceleration_rad_s2: tuple[float, ...] = ()
     waypoints_rad: tuple[tuple[float, ...], ...] = ()
+    ready_s: float | None = None
 
     def to_dict(self) -> dict:
         return {"time_s": self.time_s, "event_time_s": self.event_time_s,
@@ -62,7 +65,8 @@ class ReplanRecord:
                 "start_position_rad": list(self.start_position_rad),
                 "start_velocity_rad_s": list(self.start_velocity_rad_s),
                 "start_acceleration_rad_s2": list(self.start_acceleration_rad_s2),
-                "waypoints_rad": [list(w) for w in self.waypoints_rad]}
+                "waypoints_rad": [list(w) for w in self.waypoints_rad],
+                "ready_s": self.ready_s}
 
 
 @dataclass(frozen=True)

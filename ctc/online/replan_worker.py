@@ -86,7 +86,8 @@ class ReplanJob:
 class StageOutcome:
     """A finished stage: the filter ready to play the new reference (None when it failed),
     the state (q, qd, qdd) it starts from, the waypoints (M, n) it passes, when, the wall
-    time it took [s], who made it and the reason of a failure."""
+    time it took [s], who made it, the reason of a failure and ``ready_s``, the wall time
+    from the job's start to this outcome (its stages run one after the other)."""
 
     job: ReplanJob
     stage: Stage
@@ -97,6 +98,7 @@ class StageOutcome:
     compute_s: float
     label: str
     error: str | None = None
+    ready_s: float = float("nan")
 
     @property
     def succeeded(self) -> bool:
@@ -128,11 +130,12 @@ class StageComputer:
         """Every stage of ``job`` in order, each published when done; a failed stage ends
         the job (the later ones would start from its plan)."""
         origin = job.origin
+        started = time.perf_counter()
         for stage in job.stages:
             if job.cancelled.is_set():
                 return
             outcome, origin = self._stage(job, stage, origin)
-            publish(outcome)
+            publish(replace(outcome, ready_s=time.perf_counter() - started))
             if not outcome.succeeded:
                 return
 

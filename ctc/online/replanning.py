@@ -149,7 +149,13 @@ def critical_reference(waypoints_rad: np.ndarray, spec: ConstraintSpec,
 def waypoint_pass_times(trajectory: JointTrajectory, waypoints_rad: np.ndarray,
                         step_s: float) -> np.ndarray:
     """When (N,) [s] the trajectory passes each waypoint, in order: the closest approach,
-    searched forward from the previous one on a ``step_s`` sampling."""
+    searched forward from the previous one on a ``step_s`` sampling; the breaks themselves
+    when the trajectory has one segment per waypoint and its breaks are the waypoints (the
+    critical reference)."""
+    breaks = trajectory.breaks_s
+    if breaks.size == waypoints_rad.shape[0] + 1 and np.allclose(
+            trajectory.position(breaks[1:]), waypoints_rad, rtol=0.0, atol=1e-9):
+        return breaks[1:].copy()
     evaluator = PiecewiseEvaluator(trajectory)
     t = np.arange(trajectory.start_time_s, trajectory.end_time_s + step_s, step_s)
     t[-1] = min(t[-1], trajectory.end_time_s)
