@@ -74,6 +74,7 @@ from ur5e.errors import ToolkitError
 from ur5e.model import UR5eModel, load_model
 
 RETIME_LABEL = "adaptive-filter"
+MAX_LATE_FACTOR = 64.0
 METHOD_OF = {PlanInUse.CRITICAL_REFERENCE: ReplanMethod.REFERENCE,
              PlanInUse.OPTIMISED: ReplanMethod.PLANNER}
 
@@ -121,6 +122,7 @@ class OnlinePlanner:
         self._jobs = 0
         self._late_factor = 1.0
         self._retries = 0
+        self._retry_after_s: float | None = None
         self.plan_in_use = PlanInUse.RUNNING
         self.replans: list[ReplanRecord] = []
 
@@ -215,13 +217,10 @@ class OnlinePlanner:
         self._executor.close()
 
     def _trigger(self, t_s: float, target: np.ndarray) -> ReplanTrigger | None:
+        if self._retry_after_s is not None and t_s < self._retry_after_s - 1e-12:
+            return None  # the first answer failed: ask again later
         if self._filter is None:
-            if self._job is not None:
-                return None
-            if self._target is not None and np.array_equal(target, self._target) \
-                    and t_s - self._last_replan_s < self.config.min_replan_interval_s:
-                return None  # the first plan failed: retry later
-            return ReplanTrigger.INITIAL
+            return None if self._job is not None else ReplanTrigger.INITIAL
         if self._target is None or target.shape != self._target.shape \
                 or not np.array_equal(target, self._target):
             return ReplanTrigger.TARGET_CHANGED
@@ -316,6 +315,10 @@ class OnlinePlanner:
         job, stage = outcome.job, outcome.stage
         if not outcome.succeeded:
             self._job = None
+            if stage.plan is PlanInUse.CRITICAL_REFERENCE:
+                # without a first answer the new target would be lost: ask again later
+                self._target = None
+                self._retry_after_s = t_s + self.config.min_replan_interval_s
             return self._record(outcome, t_s, False, outcome.error)
         if t_s > stage.switch_time_s + 0.5 * self.config.period_s:
             return self._drop(job, t_s, f"late: ready {t_s - stage.switch_time_s:.4f} s after "
@@ -337,10 +340,13 @@ class OnlinePlanner:
         since = outcome.stage.switch_time_s if outcome is not None else t_s
         left = tuple(s.plan for s in job.stages if s.switch_time_s >= since)
         record = self._record(outcome, t_s, False, reason, job)
-        if left and self._retries < self.config.late_retries:
+        # the first answer is asked for until it comes (else the new target would be lost),
+        # the planner's plan at most late_retries times
+        first = bool(left) and left[0] is PlanInUse.CRITICAL_REFERENCE
+        if left and (first or self._retries < self.config.late_retries):
             self._retries += 1
             if outcome is not None:
-                self._late_factor *= 2.0
+                self._late_factor = min(2.0 * self._late_factor, MAX_LATE_FACTOR)
             self._request(t_s, job.trigger, job.target_rad, acc, left)
         return record
 

@@ -45,7 +45,7 @@ from ur5e.model import load_model
 from ur5e.parameters import NUM_JOINTS
 from verification.simulation.config import Scenario, SimulationConfig
 from verification.simulation.latency import LatencyStats
-from verification.simulation.offline_gap import plan_gaps
+from verification.simulation.offline_gap import plan_gaps, response_gaps
 from verification.simulation.plant import (
     MIN_PAYLOAD_BODY_KG,
     ClosedLoop,
@@ -305,6 +305,8 @@ class ClosedLoopSimulation:
                                               min(cfg.latency_samples, OPTIMISED_SAMPLES))
         records = tuple(r.to_dict() for r in run.online.replans)
         gaps = tuple(g.to_dict() for g in plan_gaps(records, cfg.spec, run.finished_at))
+        responses = response_gaps(records, cfg.spec, s.time_s, s.q_cmd_rad, s.qd_cmd_rad_s,
+                                  s.qdd_cmd_rad_s2, run.finished_at)
         steps = step_latencies(self, rec, offline)
         return SimulationResult(
             cfg, run.finished_at, float(s.time_s[-1]), int(s.time_s.size),
@@ -319,7 +321,8 @@ class ClosedLoopSimulation:
             steps[0], steps[1],
             LatencyStats.of(rec.ekf_s, "AccelerationLimitEstimator.observe, every cycle"),
             status_counts(s.filter_status), ekf_figures(s, drop_time_s),
-            saturated_cycles(s.torque_Nm), s if cfg.record_series else None, optimised, gaps)
+            saturated_cycles(s.torque_Nm), s if cfg.record_series else None, optimised, gaps,
+            responses)
 
 
 def _sleep_until(wall_s: float) -> None:

@@ -7,6 +7,11 @@ state (q, qd, qdd) through the same waypoints under the same limits; the gap is 
 relative difference of the durations, ``duration / offline - 1``: of the new reference in
 its own time and, for the last plan of the run, of the time it was actually played (the
 filter may play a reference faster or slower than planned).
+
+:func:`response_gaps` compares the whole answer to each event: from the commanded state
+at the event (what a replanner without latency would plan from) the offline improved
+plan's duration against the time the run took from the event to the end of the motion
+(the cycles on the old plan before the switch and every plan in use after it included).
 """
 
 from __future__ import annotations
@@ -58,14 +63,24 @@ def offline_duration(record: dict, spec: ConstraintSpec,
                      planner: ImprovedCtcPlanner) -> tuple[float | None, str | None]:
     """The offline improved plan's duration [s] from a replan record's start state through
     its waypoints under its limits; (None, reason) when it cannot plan."""
-    start = np.array(record["start_position_rad"], dtype=float)
-    waypoints = np.vstack([start[None, :], np.array(record["waypoints_rad"], dtype=float)])
-    limits = np.array(record["acceleration_limits_rad_s2"], dtype=float)
+    return offline_from(np.array(record["start_position_rad"], dtype=float),
+                        np.array(record["start_velocity_rad_s"], dtype=float),
+                        np.array(record["start_acceleration_rad_s2"], dtype=float),
+                        np.array(record["waypoints_rad"], dtype=float),
+                        np.array(record["acceleration_limits_rad_s2"], dtype=float), spec,
+                        planner)
+
+
+def offline_from(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, waypoints_rad: np.ndarray,
+                 limits_rad_s2: np.ndarray, spec: ConstraintSpec,
+                 planner: ImprovedCtcPlanner) -> tuple[float | None, str | None]:
+    """The offline improved plan's duration [s] from (q, qd, qdd) (each (n,)) through
+    waypoints (N, n) under the rated accelerations ``limits_rad_s2``; (None, reason)
+    when it cannot plan."""
     problem = PlanningProblem(
-        Waypoints(waypoints, "replan start"),
-        replace(spec, acceleration_max_rad_s2=limits),
-        start_velocity_rad_s=np.array(record["start_velocity_rad_s"], dtype=float),
-        start_acceleration_rad_s2=np.array(record["start_acceleration_rad_s2"], dtype=float))
+        Waypoints(np.vstack([q[None, :], waypoints_rad]), "replan start"),
+        replace(spec, acceleration_max_rad_s2=limits_rad_s2),
+        start_velocity_rad_s=qd, start_acceleration_rad_s2=qdd)
     try:
         return planner.plan(problem).trajectory.duration_s, None
     except ToolkitError as exc:
@@ -91,4 +106,30 @@ def plan_gaps(records: tuple[dict, ...], spec: ConstraintSpec,
     return tuple(gaps)
 
 
-__all__ = ["PlanGap", "offline_duration", "plan_gaps"]
+def response_gaps(records: tuple[dict, ...], spec: ConstraintSpec, time_s: np.ndarray,
+                  q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
+                  motion_end_s: float | None) -> tuple[dict, ...]:
+    """Per event answered by a plan: the offline improved plan from the commanded state
+    (rows of ``q``, ``qd``, ``qdd`` (K, n) at ``time_s`` (K,)) at the event through the
+    waypoints of the event's last plan, against the time from the event to
+    ``motion_end_s``; ``gap_rel`` = taken / offline - 1."""
+    planner = ImprovedCtcPlanner()
+    last: dict[float, dict] = {}
+    for r in records:
+        if r["succeeded"] and r["trigger"] != "initial" and r["event_time_s"] is not None:
+            last[r["event_time_s"]] = r
+    out = []
+    for event, record in sorted(last.items()):
+        k = int(np.argmin(np.abs(time_s - event)))
+        offline, error = offline_from(q[k], qd[k], qdd[k],
+                                      np.array(record["waypoints_rad"], dtype=float),
+                                      np.array(record["acceleration_limits_rad_s2"]),
+                                      spec, planner)
+        taken = None if motion_end_s is None else motion_end_s - event
+        gap = taken / offline - 1.0 if taken is not None and offline else None
+        out.append({"event_time_s": event, "offline_improved_s": offline, "taken_s": taken,
+                    "gap_rel": gap, "error": error})
+    return tuple(out)
+
+
+__all__ = ["PlanGap", "offline_duration", "offline_from", "plan_gaps", "response_gaps"]

@@ -115,6 +115,7 @@ class SimulationResult:
     series: SimulationSeries | None
     optimised_replan_latency: LatencyStats | None = None
     plan_gaps: tuple[dict, ...] = ()
+    response_gaps: tuple[dict, ...] = ()
 
     @property
     def successful_replans(self) -> int:
@@ -142,6 +143,7 @@ class SimulationResult:
             "optimised_replan_latency_s": None if self.optimised_replan_latency is None
             else self.optimised_replan_latency.to_dict(),
             "plan_gaps": list(self.plan_gaps),
+            "response_gaps": list(self.response_gaps),
             "ekf_latency_s": self.ekf_latency.to_dict(),
             "motion_end_s": self.motion_end_s,
             "simulated_s": self.simulated_s,

@@ -25,6 +25,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="how a new target is replanned: the planner itself, or the "
                              "critical quintic reference timed online by the filter "
                              "(default: planner)")
+    parser.add_argument("--worker", choices=("simulated", "thread"), default="simulated",
+                        help="where replans are computed: between cycles, switched in at "
+                             "their instant in simulated time (reproducible), or on a "
+                             "worker thread beside a loop paced at 500 Hz (default: "
+                             "simulated)")
+    parser.add_argument("--planner-budget", type=non_negative_float, default=0.02,
+                        metavar="S", help="wall-time budget of the planner's swarm in a "
+                                          "replan, seconds; 0: none (default: 0.02)")
     parser.add_argument("--spec", default="table2",
                         help="built-in spec or .toml file (default: table2)")
     parser.add_argument("--seed", type=non_negative_int, default=0,
@@ -54,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     import json
 
     from ctc.core.spec import load_spec
-    from ctc.online.config import ReplanMode
+    from ctc.online.config import ReplanMode, WorkerMode
     from ctc.planners.base import PlannerKind
     from verification.cli.commands._common import require_output_directory
     from verification.simulation.config import Scenario, SimulationConfig
@@ -67,7 +75,8 @@ def run(args: argparse.Namespace) -> int:
         scenario=Scenario(args.scenario), planner=PlannerKind(args.planner),
         spec=load_spec(args.spec), replan_mode=ReplanMode(args.replan), seed=args.seed,
         plant_payload_kg=args.payload, latency_samples=args.latency_samples,
-        step_latency_cycles=args.step_cycles)
+        step_latency_cycles=args.step_cycles, worker=WorkerMode(args.worker),
+        planner_budget_s=args.planner_budget or None)
     result = simulate(config)
     summary = result.to_dict(series=args.json is not None)
     peers = None
@@ -103,8 +112,18 @@ def _print_summary(result, peers) -> None:
     methods = sorted({r["method"] for r in result.replans})
     out.write(f"  replans: {result.successful_replans}"
               f"{' (' + ', '.join(methods) + ')' if methods else ''}\n")
-    out.write(f"  replan latency: {result.replan_latency}\n")
+    out.write(f"  replan latency: {result.replan_latency} "
+              f"({_first_answer(result)})\n")
+    if result.optimised_replan_latency is not None:
+        out.write(f"  planner replan: {result.optimised_replan_latency} (warm-started from "
+                  f"the critical reference, beside the loop)\n")
     out.write(f"  step latency:   {result.step_latency}\n")
+    for gap in result.plan_gaps:
+        out.write(f"  plan in use at {gap['time_s']:.3f} s ({gap['plan_in_use']}): "
+                  f"{_gap(gap)}\n")
+    for response in result.response_gaps:
+        out.write(f"  answer to the event at {response['event_time_s']:.3f} s: "
+                  f"{_response(response)}\n")
     if peers is not None:
         out.write(f"  ruckig replan:  {peers.ruckig}\n")
         out.write(f"  toppra plan:    {peers.toppra}\n")
@@ -114,6 +133,32 @@ def _print_summary(result, peers) -> None:
                   f"{_seconds(ekf['tracking_delay_s'])}; final mean "
                   f"{max(ekf['final_mean_rad_s2']):.3f} rad/s^2 (true "
                   f"{max(ekf['final_true_rad_s2']):.3f})\n")
+
+
+def _first_answer(result) -> str:
+    if result.config.scenario.value == "limit-drop":
+        return "retime of the running reference"
+    return "the first answer: the critical reference, a complete plan to the new target"
+
+
+def _gap(gap: dict) -> str:
+    """The plan's duration against the offline improved plan from the same state."""
+    if gap["offline_improved_s"] is None:
+        return f"no offline improved plan from that state ({gap['error']})"
+    parts = []
+    if gap["gap_rel"] is not None:
+        parts.append(f"reference {gap['duration_s']:.4f} s, {100 * gap['gap_rel']:+.2f}%")
+    if gap["played_gap_rel"] is not None:
+        parts.append(f"played {gap['played_s']:.4f} s, {100 * gap['played_gap_rel']:+.2f}%")
+    return "; ".join(parts) + f" against the offline improved {gap['offline_improved_s']:.4f} s"
+
+
+def _response(response: dict) -> str:
+    if response["gap_rel"] is None:
+        return f"no comparison ({response['error'] or 'the motion did not finish'})"
+    return (f"{response['taken_s']:.4f} s from the event to the goal, "
+            f"{100 * response['gap_rel']:+.2f}% against the offline improved plan from the "
+            f"event's state ({response['offline_improved_s']:.4f} s)")
 
 
 def _seconds(value: float | None) -> str:
