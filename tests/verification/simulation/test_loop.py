@@ -9,7 +9,7 @@ import pytest
 
 from ctc.core.spec import load_spec
 from ctc.errors import ConfigError
-from ctc.online.config import ReplanMode
+from ctc.online.config import OnlineConfig, ReplanMode
 from ctc.planners.base import PlannerKind
 from ur5e.model import load_model
 from ur5e.parameters import EFFORT_LIMITS_NM
@@ -110,15 +110,18 @@ def test_table1_traditional_run_and_record():
 
 
 def test_target_change_replans_once_and_reaches_the_new_goal():
-    """target-change with the critical-reference replan: one replan at 0.4 s, the arm ends
-    at the new goal, no commanded violation."""
+    """target-change with the critical-reference replan: one replan for the event at 0.4 s,
+    switched in one first-answer lead later, the arm ends at the new goal, no commanded
+    violation."""
     config = SimulationConfig(scenario=Scenario.TARGET_CHANGE, planner=PlannerKind.IMPROVED,
                               replan_mode=ReplanMode.REFERENCE, latency_samples=5,
                               step_latency_cycles=0)
     result = ClosedLoopSimulation(config).run()
     assert result.successful_replans == 1
     replan = next(r for r in result.replans if r["trigger"] == "target_changed")
-    assert replan["time_s"] == pytest.approx(0.4)
+    assert replan["event_time_s"] == pytest.approx(0.4)
+    assert replan["time_s"] == pytest.approx(0.4 + OnlineConfig().first_answer_lead_s)
+    assert replan["plan_in_use"] == "critical_reference"
     assert result.commanded_violations == 0
     goal = np.array(config.target_change_waypoints_rad[-1])
     assert np.allclose(result.series.q_cmd_rad[-1], goal, atol=1e-9)
