@@ -176,6 +176,7 @@ class OnlinePlanner:
     def step(self, t_s: float, measured: MeasuredState, target_waypoints_rad: np.ndarray,
              limits: LimitEstimate | np.ndarray | None = None) -> Setpoint:
         """The setpoint for time ``t_s`` (see the module docstring for what it does)."""
+        self._executor.freeze()
         acc = self.limits_in_use.update(limits)
         target = np.asarray(target_waypoints_rad, dtype=float)
         record = self._switch_due(t_s, acc)
@@ -265,12 +266,15 @@ class OnlinePlanner:
                 if self.config.replan_mode is ReplanMode.REFERENCE \
                 else (PlanInUse.CRITICAL_REFERENCE, PlanInUse.OPTIMISED)
         follows = self._follows(target)
-        origin = Origin(t_s + self.config.period_s,
-                        None if self._filter is None
-                        else self._executor.computer.private_copy(self._filter),
-                        self._hold_position(),
+        # the simulated worker copies the running filter in the loop's idle time (or at the
+        # next step's start), a thread needs its copy now
+        live = isinstance(self._executor, SimulatedExecutor)
+        scaling = self._filter
+        if scaling is not None and not live:
+            scaling = self._executor.computer.private_copy(scaling)
+        origin = Origin(t_s + self.config.period_s, scaling, self._hold_position(),
                         self._plan_target if follows else None,
-                        self._pass_s if follows else None)
+                        self._pass_s if follows else None, live and scaling is not None)
         self._jobs += 1
         self._job = ReplanJob(self._jobs, trigger, t_s, origin, self._stages(t_s, plans),
                               target, self.planning_spec(), acc.copy())

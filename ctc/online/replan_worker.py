@@ -44,13 +44,16 @@ State = tuple[np.ndarray, np.ndarray, np.ndarray]
 @dataclass(frozen=True)
 class Origin:
     """Where a job starts: a private copy of the running filter whose next ``step()``
-    commands the setpoint of time ``next_time_s``, or (no filter) the rest position."""
+    commands the setpoint of time ``next_time_s``, or (no filter) the rest position.
+    ``live`` says ``scaling`` is the running filter itself, still to be copied before the
+    loop steps it again (the simulated worker copies it in the loop's idle time)."""
 
     next_time_s: float
     scaling: AdaptiveScalingFilter | None
     rest_rad: np.ndarray | None = None
     waypoints_rad: np.ndarray | None = None
     pass_s: np.ndarray | None = None
+    live: bool = False
 
 
 # ``Origin.waypoints_rad`` (with the plan's pass times ``pass_s``) is set when the origin's
@@ -126,10 +129,16 @@ class StageComputer:
             memo[id(scaling.model)] = self.worker_model
         return copy.deepcopy(scaling, memo)
 
+    def frozen(self, origin: Origin) -> Origin:
+        """The origin with a private copy of a live running filter."""
+        if not origin.live or origin.scaling is None:
+            return origin
+        return replace(origin, scaling=self.private_copy(origin.scaling), live=False)
+
     def run(self, job: ReplanJob, publish: Callable[[StageOutcome], None]) -> None:
         """Every stage of ``job`` in order, each published when done; a failed stage ends
         the job (the later ones would start from its plan)."""
-        origin = job.origin
+        origin = self.frozen(job.origin)
         started = time.perf_counter()
         for stage in job.stages:
             if job.cancelled.is_set():
@@ -236,6 +245,11 @@ class SimulatedExecutor:
     def submit(self, job: ReplanJob) -> None:
         self._queue.append(job)
 
+    def freeze(self) -> None:
+        """Copy the live filters of queued jobs (before the loop steps them again)."""
+        for job in self._queue:
+            job.origin = self.computer.frozen(job.origin)
+
     def work(self) -> None:
         """Compute every queued job (the worker's share of the cycle)."""
         while self._queue:
@@ -268,6 +282,9 @@ class ThreadExecutor:
     def submit(self, job: ReplanJob) -> None:
         self._futures = [f for f in self._futures if not f.done()]
         self._futures.append(self._pool.submit(self.computer.run, job, self._done.append))
+
+    def freeze(self) -> None:
+        """Nothing to do: a job's filter is copied when it is submitted."""
 
     def work(self) -> None:
         """Nothing to do: the thread works on its own."""
