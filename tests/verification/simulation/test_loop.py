@@ -158,3 +158,23 @@ def test_bad_settings_raise():
         SimulationConfig(limit_drop_fraction=1.0)
     with pytest.raises(ConfigError, match=r"ControllerGains\.natural_frequency_rad_s"):
         ControllerGains(natural_frequency_rad_s=0.0)
+
+
+def test_target_change_with_the_planner_switches_twice_beside_the_loop():
+    """target-change with the improved CTC: the critical reference first, then the planner's
+    warm-started plan, both switched in at their instants from the commanded state; no
+    commanded violation; every plan in use is compared with the offline improved plan."""
+    config = SimulationConfig(scenario=Scenario.TARGET_CHANGE, planner=PlannerKind.IMPROVED,
+                              latency_samples=0, step_latency_cycles=0,
+                              planner_budget_s=None)
+    result = ClosedLoopSimulation(config).run()
+    cfg = OnlineConfig()
+    records = [r for r in result.replans if r["trigger"] == "target_changed"]
+    assert [r["plan_in_use"] for r in records] == ["critical_reference", "optimised"]
+    assert [r["time_s"] for r in records] == pytest.approx(
+        [0.4 + cfg.first_answer_lead_s, 0.4 + cfg.first_answer_lead_s + cfg.optimised_lead_s])
+    assert result.successful_replans == 1 and result.commanded_violations == 0
+    assert [g["plan_in_use"] for g in result.plan_gaps] == ["critical_reference", "optimised"]
+    assert len(result.response_gaps) == 1
+    goal = np.array(config.target_change_waypoints_rad[-1])
+    assert np.allclose(result.series.q_cmd_rad[-1], goal, atol=1e-9)
