@@ -104,7 +104,7 @@ class OnlineConfig:
                                                           PlannerKind.DRAKE})
     worker: WorkerMode = WorkerMode.SIMULATED
     first_answer_lead_s: float = 0.004
-    optimised_lead_s: float = 0.08
+    optimised_lead_s: float = 0.02
     planner_budget_s: float | None = 0.02
     late_retries: int = 2
 

@@ -123,6 +123,7 @@ class OnlinePlanner:
         self._late_factor = 1.0
         self._retries = 0
         self._retry_after_s: float | None = None
+        self._resubmit: tuple[ReplanTrigger, np.ndarray, tuple[PlanInUse, ...]] | None = None
         self.plan_in_use = PlanInUse.RUNNING
         self.replans: list[ReplanRecord] = []
 
@@ -196,6 +197,10 @@ class OnlinePlanner:
                                 out.acceleration_rad_s2, status, acc.copy(), out, record)
         if trigger is not None:
             self._request(t_s, trigger, target, acc)
+        elif self._resubmit is not None:
+            again, wanted, plans = self._resubmit
+            self._request(t_s, again, wanted, acc, plans)
+        self._resubmit = None
         return setpoint
 
     def work(self) -> None:
@@ -351,7 +356,8 @@ class OnlinePlanner:
             self._retries += 1
             if outcome is not None:
                 self._late_factor = min(2.0 * self._late_factor, MAX_LATE_FACTOR)
-            self._request(t_s, job.trigger, job.target_rad, acc, left)
+            # asked for after this cycle's setpoint, like any replan
+            self._resubmit = (job.trigger, job.target_rad, left)
         return record
 
     def _record(self, outcome: StageOutcome | None, t_s: float, succeeded: bool,

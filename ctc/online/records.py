@@ -66,7 +66,15 @@ class ReplanRecord:
                 "start_velocity_rad_s": list(self.start_velocity_rad_s),
                 "start_acceleration_rad_s2": list(self.start_acceleration_rad_s2),
                 "waypoints_rad": [list(w) for w in self.waypoints_rad],
-                "ready_s": self.ready_s}
+                "ready_s": self.ready_s, "on_time_in_real_time": self.on_time}
+
+    @property
+    def on_time(self) -> bool | None:
+        """Whether the plan was ready by its switch instant in wall time (a loop in real
+        time could have switched to it then); None when unknown (a retime, no timing)."""
+        if self.ready_s is None or self.event_time_s is None or self.ready_s != self.ready_s:
+            return None
+        return self.ready_s <= self.time_s - self.event_time_s + 1e-12
 
 
 @dataclass(frozen=True)

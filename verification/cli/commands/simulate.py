@@ -112,6 +112,14 @@ def _print_summary(result, peers) -> None:
     methods = sorted({r["method"] for r in result.replans})
     out.write(f"  replans: {result.successful_replans}"
               f"{' (' + ', '.join(methods) + ')' if methods else ''}\n")
+    for r in result.replans:
+        if r["trigger"] == "initial":
+            continue
+        timing = "" if r["on_time_in_real_time"] is None else (
+            f", ready {1e3 * r['ready_s']:.1f} ms after the event: "
+            + ("on time" if r["on_time_in_real_time"] else "late") + " in real time")
+        out.write(f"  replan at {r['time_s']:.3f} s for the event at {r['event_time_s']:.3f} s:"
+                  f" {r['plan_in_use']} ({'ok' if r['succeeded'] else r['error']}){timing}\n")
     out.write(f"  replan latency: {result.replan_latency} "
               f"({_first_answer(result)})\n")
     if result.optimised_replan_latency is not None:
