@@ -131,6 +131,7 @@ class SimulationConfig:
     record_series: bool = True
     worker: WorkerMode = WorkerMode.SIMULATED
     planner_budget_s: float | None = 0.02
+    gil_switch_interval_s: float | None = 2e-4
 
     def __post_init__(self) -> None:
         check_fields(self, Rule.POSITIVE, "period_s", "max_time_s")
@@ -153,6 +154,7 @@ class SimulationConfig:
             "spec": self.spec.name, "period_s": self.period_s,
             "replan_mode": self.replan_mode.value, "worker": self.worker.value,
             "planner_budget_s": self.planner_budget_s,
+            "gil_switch_interval_s": self.gil_switch_interval_s,
             "plant_payload_kg": self.plant_payload_kg,
             "controller": self.gains.summary(),
             "position_noise_std_rad": self.position_noise_std_rad,

@@ -53,7 +53,11 @@ from verification.simulation.plant import (
     deliverable_acceleration,
     prime_delays,
 )
-from verification.simulation.record import CycleRecord, garbage_collection_paused
+from verification.simulation.record import (
+    CycleRecord,
+    garbage_collection_paused,
+    gil_switch_interval,
+)
 from verification.simulation.replay import shadow_replan_latency, step_latencies
 from verification.simulation.results import (
     SimulationResult,
@@ -176,7 +180,9 @@ class ClosedLoopSimulation:
         self._start_at_rest(loop)
         run = _Run(loop, estimator, online, CycleRecord())
         try:
-            with garbage_collection_paused(collect_first=True):
+            with garbage_collection_paused(collect_first=True), \
+                    gil_switch_interval(cfg.gil_switch_interval_s
+                                        if cfg.worker is WorkerMode.THREAD else None):
                 self._cycles(run)
         finally:
             online.close()

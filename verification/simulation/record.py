@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gc
+import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -62,4 +63,18 @@ def garbage_collection_paused(collect_first: bool = False) -> Iterator[None]:
             gc.enable()
 
 
-__all__ = ["CycleRecord", "garbage_collection_paused"]
+@contextmanager
+def gil_switch_interval(interval_s: float | None) -> Iterator[None]:
+    """The interpreter's thread switch interval set to ``interval_s`` inside the block (None:
+    unchanged), restored afterwards: with a worker thread in pure Python the control thread
+    waits up to this long for the interpreter lock (default 5 ms)."""
+    previous = sys.getswitchinterval()
+    if interval_s is not None:
+        sys.setswitchinterval(interval_s)
+    try:
+        yield
+    finally:
+        sys.setswitchinterval(previous)
+
+
+__all__ = ["CycleRecord", "garbage_collection_paused", "gil_switch_interval"]

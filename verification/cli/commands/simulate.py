@@ -33,6 +33,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--planner-budget", type=non_negative_float, default=0.02,
                         metavar="S", help="wall-time budget of the planner's swarm in a "
                                           "replan, seconds; 0: none (default: 0.02)")
+    parser.add_argument("--gil-switch", type=non_negative_float, default=2e-4, metavar="S",
+                        help="with --worker thread: the interpreter's thread switch "
+                             "interval during the run, seconds; 0: Python's own (5 ms) "
+                             "(default: 0.0002)")
     parser.add_argument("--spec", default="table2",
                         help="built-in spec or .toml file (default: table2)")
     parser.add_argument("--seed", type=non_negative_int, default=0,
@@ -76,7 +80,8 @@ def run(args: argparse.Namespace) -> int:
         spec=load_spec(args.spec), replan_mode=ReplanMode(args.replan), seed=args.seed,
         plant_payload_kg=args.payload, latency_samples=args.latency_samples,
         step_latency_cycles=args.step_cycles, worker=WorkerMode(args.worker),
-        planner_budget_s=args.planner_budget or None)
+        planner_budget_s=args.planner_budget or None,
+        gil_switch_interval_s=args.gil_switch or None)
     result = simulate(config)
     summary = result.to_dict(series=args.json is not None)
     peers = None
