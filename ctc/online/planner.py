@@ -124,6 +124,7 @@ class OnlinePlanner:
         self._retries = 0
         self._retry_after_s: float | None = None
         self._resubmit: tuple[ReplanTrigger, np.ndarray, tuple[PlanInUse, ...]] | None = None
+        self._seen_ready_s: dict[PlanInUse, float] = {}
         self.plan_in_use = PlanInUse.RUNNING
         self.replans: list[ReplanRecord] = []
 
@@ -251,13 +252,19 @@ class OnlinePlanner:
     # -- replanning beside the loop -----------------------------------------------------------
     def _stages(self, t_s: float, plans: tuple[PlanInUse, ...]) -> tuple[Stage, ...]:
         """The stages of a replan from the event at ``t_s``: each one's switch instant a
-        whole number of cycles later (the leads stretched after a late plan)."""
+        whole number of cycles later (the leads stretched after a late plan and, on a
+        worker thread, at least 1.25 times the wall time such a stage took last)."""
         cfg, dt = self.config, self.config.period_s
         leads = {PlanInUse.CRITICAL_REFERENCE: cfg.first_answer_lead_s,
                  PlanInUse.OPTIMISED: cfg.optimised_lead_s}
-        stages, at = [], t_s
+        stages: list[Stage] = []
+        lead = 0.0
         for plan in plans:
-            at += dt * max(math.ceil(leads[plan] * self._late_factor / dt - 1e-9), 1)
+            lead += leads[plan] * self._late_factor
+            wanted = max(lead, 1.25 * self._seen_ready_s.get(plan, 0.0))
+            at = t_s + dt * max(math.ceil(wanted / dt - 1e-9), 1)
+            if stages:
+                at = max(at, stages[-1].switch_time_s + dt)
             stages.append(Stage(plan, at))
         return tuple(stages)
 
@@ -322,6 +329,8 @@ class OnlinePlanner:
 
     def _take(self, outcome: StageOutcome, t_s: float, acc: np.ndarray) -> ReplanRecord:
         job, stage = outcome.job, outcome.stage
+        if isinstance(self._executor, ThreadExecutor) and math.isfinite(outcome.ready_s):
+            self._seen_ready_s[stage.plan] = outcome.ready_s  # wall time sets the next leads
         if not outcome.succeeded:
             self._job = None
             if stage.plan is PlanInUse.CRITICAL_REFERENCE:

@@ -211,7 +211,9 @@ class ClosedLoopSimulation:
             if paced:  # a worker thread works in wall time: the loop keeps the 500 Hz pace
                 _sleep_until(started + t)
             setpoint = self._cycle(run, t)
-            if setpoint.status is OnlineStatus.FINISHED and run.finished_at is None:
+            if setpoint.status is not OnlineStatus.FINISHED or run.online.replan_pending:
+                run.finished_at = None  # a new plan took over, or one is on its way
+            elif run.finished_at is None:
                 run.finished_at = t
             if run.finished_at is not None and t >= run.finished_at + cfg.settle_s - 1e-12:
                 break

@@ -173,13 +173,12 @@ def test_late_plan_is_dropped_and_the_first_answer_kept(offline):
         setpoints_seen.append(None)
 
     setpoints_seen: list[None] = []
-    setpoints, _ = run(online, between=paced, until_s=1.0)
+    setpoints, _ = run(online, between=paced, until_s=1.6)
     failed = [r for r in online.replans if not r.succeeded]
     assert "late" in (failed[0].error or "") and failed[0].event_time_s == CHANGE_S
     assert any(r.event_time_s > CHANGE_S for r in online.replans)  # asked for again
     # (under a heavy load the first answer itself may come late: then the old plan runs on)
-    assert all(r.plan_in_use in (PlanInUse.RUNNING, PlanInUse.CRITICAL_REFERENCE)
-               for r in online.replans)
+    assert failed[0].plan_in_use in (PlanInUse.RUNNING, PlanInUse.CRITICAL_REFERENCE)
     q = np.array([s.position_rad for s in setpoints])
     qd = np.array([s.velocity_rad_s for s in setpoints])
     assert np.max(np.abs(np.diff(q, axis=0) - DT * qd[:-1])) <= DT * DT * 10.0
