@@ -258,13 +258,13 @@ class OnlinePlanner:
         leads = {PlanInUse.CRITICAL_REFERENCE: cfg.first_answer_lead_s,
                  PlanInUse.OPTIMISED: cfg.optimised_lead_s}
         stages: list[Stage] = []
-        lead = 0.0
+        at = t_s
         for plan in plans:
-            lead += leads[plan] * self._late_factor
-            wanted = max(lead, 1.25 * self._seen_ready_s.get(plan, 0.0))
+            # after the stage before it by its own lead, and after the event by the wall
+            # time such a stage took last (a thread)
+            wanted = max(at - t_s + leads[plan] * self._late_factor,
+                         1.25 * self._seen_ready_s.get(plan, 0.0))
             at = t_s + dt * max(math.ceil(wanted / dt - 1e-9), 1)
-            if stages:
-                at = max(at, stages[-1].switch_time_s + dt)
             stages.append(Stage(plan, at))
         return tuple(stages)
 
