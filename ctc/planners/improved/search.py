@@ -20,6 +20,7 @@ import numpy as np
 from ctc.core.path import JointPath, spline_path
 from ctc.core.spec import ConstraintSpec
 from ctc.errors import PlanningError
+from ctc.planners.base import PlanStatus
 from ctc.planners.heuristics import heuristic_velocities, static_limits
 from ctc.planners.improved.config import ImprovedCtcConfig, ReferenceObjective
 from ctc.planners.improved.grid_retiming import GridRetimer
@@ -45,6 +46,17 @@ class ReferenceCandidate:
     interior_velocities_rad_s: np.ndarray
     critical_duration_s: float
     retimed_duration_s: float
+
+
+@dataclass(frozen=True)
+class ReferenceSeed:
+    """A known reference to seed the swarm with (a warm start, e.g. the running plan):
+    segment durations (M,) [s] and interior waypoint velocities (M-1, n) [rad/s] through
+    the task's waypoints."""
+
+    durations_s: np.ndarray
+    interior_velocities_rad_s: np.ndarray
+    label: str = "running plan"
 
 
 @dataclass(frozen=True)
@@ -86,13 +98,29 @@ class SearchBox:
         end = np.broadcast_to(self.task.end_velocity_rad_s, (X.shape[0], 1, n))
         return durations, np.concatenate([start, inner, end], axis=1)
 
+    def encode(self, seed: ReferenceSeed) -> np.ndarray:
+        """The swarm coordinates (D,) of a seed reference, clipped into the box; a seed of
+        another task's shape raises :class:`PlanningError`."""
+        M, n = self.task.segments, self.task.joints
+        d = np.asarray(seed.durations_s, dtype=float)
+        v = np.asarray(seed.interior_velocities_rad_s, dtype=float)
+        if d.shape != (M,) or v.shape != (max(M - 1, 0), n) or not np.all(d > 0.0):
+            raise PlanningError(f"the warm start ({seed.label}) has durations {d.shape} and "
+                                f"velocities {v.shape}, the task {M} segments of {n} joints",
+                                planner="improved", status=PlanStatus.INVALID_INPUT,
+                                details={"segments": M})
+        x = np.concatenate([np.log(d / self.durations0_s), v.reshape(-1)])
+        return np.clip(x, self.lower, self.upper)
+
 
 def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: ImprovedCtcConfig,
-                     retimer: GridRetimer) -> ReferenceSearch:
+                     retimer: GridRetimer, warm_start: ReferenceSeed | None = None,
+                     ) -> ReferenceSearch:
     """QPSO over segment durations and interior waypoint velocities (Eq. 12-13).
 
     Returns the candidate (the swarm's best or a seed) whose path retimes fastest on the
-    coarse selection grid.
+    coarse selection grid. ``warm_start`` (e.g. the running plan's durations and
+    velocities) is the first seed, so the result is never slower on that grid.
     """
     durations0, velocities0 = heuristic_reference(task, spec)
     box = SearchBox.around(task, durations0, spec)
@@ -102,6 +130,8 @@ def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: Improved
                                                velocities0[1:-1].reshape(-1)]),
         "cubic spline": _spline_seed(task, durations0, box.velocity_bound_rad_s),
     }
+    if warm_start is not None:
+        seeds = {warm_start.label: box.encode(warm_start), **seeds}
     result = minimize(objective, box.lower, box.upper, config.swarm,
                       seeds=np.array(list(seeds.values())))
     candidates = _candidates({"qpso": result.best_x, **seeds}, box, objective,

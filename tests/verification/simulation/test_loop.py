@@ -9,7 +9,7 @@ import pytest
 
 from ctc.core.spec import load_spec
 from ctc.errors import ConfigError
-from ctc.online.config import ReplanMode
+from ctc.online.config import OnlineConfig, ReplanMode
 from ctc.planners.base import PlannerKind
 from ur5e.model import load_model
 from ur5e.parameters import EFFORT_LIMITS_NM
@@ -110,15 +110,18 @@ def test_table1_traditional_run_and_record():
 
 
 def test_target_change_replans_once_and_reaches_the_new_goal():
-    """target-change with the critical-reference replan: one replan at 0.4 s, the arm ends
-    at the new goal, no commanded violation."""
+    """target-change with the critical-reference replan: one replan for the event at 0.4 s,
+    switched in one first-answer lead later, the arm ends at the new goal, no commanded
+    violation."""
     config = SimulationConfig(scenario=Scenario.TARGET_CHANGE, planner=PlannerKind.IMPROVED,
                               replan_mode=ReplanMode.REFERENCE, latency_samples=5,
                               step_latency_cycles=0)
     result = ClosedLoopSimulation(config).run()
     assert result.successful_replans == 1
     replan = next(r for r in result.replans if r["trigger"] == "target_changed")
-    assert replan["time_s"] == pytest.approx(0.4)
+    assert replan["event_time_s"] == pytest.approx(0.4)
+    assert replan["time_s"] == pytest.approx(0.4 + OnlineConfig().first_answer_lead_s)
+    assert replan["plan_in_use"] == "critical_reference"
     assert result.commanded_violations == 0
     goal = np.array(config.target_change_waypoints_rad[-1])
     assert np.allclose(result.series.q_cmd_rad[-1], goal, atol=1e-9)
@@ -155,3 +158,23 @@ def test_bad_settings_raise():
         SimulationConfig(limit_drop_fraction=1.0)
     with pytest.raises(ConfigError, match=r"ControllerGains\.natural_frequency_rad_s"):
         ControllerGains(natural_frequency_rad_s=0.0)
+
+
+def test_target_change_with_the_planner_switches_twice_beside_the_loop():
+    """target-change with the improved CTC: the critical reference first, then the planner's
+    warm-started plan, both switched in at their instants from the commanded state; no
+    commanded violation; every plan in use is compared with the offline improved plan."""
+    config = SimulationConfig(scenario=Scenario.TARGET_CHANGE, planner=PlannerKind.IMPROVED,
+                              latency_samples=0, step_latency_cycles=0,
+                              planner_budget_s=None)
+    result = ClosedLoopSimulation(config).run()
+    cfg = OnlineConfig()
+    records = [r for r in result.replans if r["trigger"] == "target_changed"]
+    assert [r["plan_in_use"] for r in records] == ["critical_reference", "optimised"]
+    assert [r["time_s"] for r in records] == pytest.approx(
+        [0.4 + cfg.first_answer_lead_s, 0.4 + cfg.first_answer_lead_s + cfg.optimised_lead_s])
+    assert result.successful_replans == 1 and result.commanded_violations == 0
+    assert [g["plan_in_use"] for g in result.plan_gaps] == ["critical_reference", "optimised"]
+    assert len(result.response_gaps) == 1
+    goal = np.array(config.target_change_waypoints_rad[-1])
+    assert np.allclose(result.series.q_cmd_rad[-1], goal, atol=1e-9)
