@@ -5,7 +5,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-from verification.cli.commands._common import non_negative_int, payload_kg, positive_int, seed_int
+from verification.cli.commands._common import (
+    non_negative_float,
+    non_negative_int,
+    payload_kg,
+    positive_int,
+    seed_int,
+)
 
 HELP = "run the online planner in closed loop with a Drake simulation of the UR5e"
 ORDER = 40
