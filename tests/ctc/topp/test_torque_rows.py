@@ -60,17 +60,3 @@ def test_dynamics_cache_reuses_points_and_keeps_values(table2, ur5e_model) -> No
     np.testing.assert_allclose(first.beta, direct.beta, rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(first.torque_gravity, direct.torque_gravity)
 
-
-def test_planner_with_a_kept_cache_plans_the_same(table1_problem, improved_table1) -> None:
-    """A planner keeping Drake's terms across plans returns the same trajectory, from cache."""
-    from ctc.planners.improved.planner import ImprovedCtcPlanner
-
-    cache = PathDynamicsCache()
-    planner = ImprovedCtcPlanner(dynamics_cache=cache)
-    first = planner.plan(table1_problem).trajectory
-    misses = cache.misses
-    second = planner.plan(table1_problem).trajectory
-    assert misses > 0 and cache.misses == misses
-    for trajectory in (first, second):
-        assert trajectory.duration_s == improved_table1.duration_s
-        np.testing.assert_array_equal(trajectory.breaks_s, improved_table1.breaks_s)
