@@ -6,28 +6,18 @@ as the plain numpy references do). numba writes its cache next to the source unl
 ``NUMBA_CACHE_DIR`` says otherwise; when the package directory is not writable (an
 installed wheel, a read-only checkout) :func:`configure_cache` points it at the user's cache
 directory before numba is first imported. Compilation (or loading from the cache) happens on
-a kernel's first call; :func:`warm_up` makes those calls on tiny inputs so that it happens
-before a control loop starts, and says how long it took.
+a kernel's first call; :func:`ctc.warmup.warm_up` makes those calls on tiny inputs so that
+it happens before a control loop starts, and says how long it took.
 """
 
 from __future__ import annotations
 
-import importlib
 import os
-import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar, cast
 
 F = TypeVar("F", bound=Callable[..., Any])
-
-KERNEL_MODULES = (
-    "ctc.core.kernels",
-    "ctc.topp.kernels",
-    "ctc.planners.improved.kernels",
-    "ctc.online.scaling_filter.kernels",
-)
-
 
 def user_cache_dir() -> Path:
     """``$XDG_CACHE_HOME/ctc-toolkit/numba`` (``~/.cache/...`` by default)."""
@@ -67,15 +57,3 @@ def inline_kernel(function: F) -> F:
     return cast(F, numba.njit(cache=True, nogil=True, error_model="numpy",
                               inline="always")(function))
 
-
-def warm_up() -> dict[str, float]:
-    """Compile (or load from the disk cache) every kernel; seconds per kernel module.
-
-    Each kernel module defines ``warm_up()``, which calls its kernels on tiny inputs.
-    """
-    times: dict[str, float] = {}
-    for name in KERNEL_MODULES:
-        start = time.perf_counter()
-        importlib.import_module(name).warm_up()
-        times[name] = time.perf_counter() - start
-    return times

@@ -3,7 +3,7 @@
 Everything is measured in one process, one run, so that ratios between planners (and
 against the peers, :mod:`verification.bench.peers`) hold on a shared, noisy machine:
 
-0. **Kernel warm-up** (:func:`ctc.core.jit.warm_up`): every compiled kernel is compiled or
+0. **Kernel warm-up** (:func:`ctc.warmup.warm_up`): every compiled kernel is compiled or
    loaded from numba's disk cache first, its time reported apart from the planning times.
 1. **Planning time** (:mod:`verification.bench.timing`): one warm-up, then timed calls
    interleaved round-robin across the planners; median and p99.
@@ -26,7 +26,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
-from ctc.core.jit import warm_up
+from ctc.warmup import warm_up
 from verification.bench.config import BenchConfig
 from verification.bench.environment import Environment, environment, package_version
 from verification.bench.problems import ProblemGroup, random_tasks, single_moves, table1_problems

@@ -1,4 +1,4 @@
-"""The compiled kernels' cache directory and warm-up."""
+"""The compiled kernels' cache directory."""
 
 from __future__ import annotations
 
@@ -7,13 +7,6 @@ from pathlib import Path
 import pytest
 
 from ctc.core import jit
-
-
-def test_warm_up_reports_every_kernel_module() -> None:
-    """warm_up compiles (or loads) every kernel module and times each."""
-    times = jit.warm_up()
-    assert set(times) == set(jit.KERNEL_MODULES)
-    assert all(t >= 0.0 for t in times.values())
 
 
 def test_cache_dir_moves_to_user_cache_when_package_is_read_only(
