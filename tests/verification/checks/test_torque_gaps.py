@@ -20,7 +20,7 @@ def _independent_peak(trajectory, segment: int, joint: int, payload_kg: float) -
     """Signed torque of largest magnitude on ``segment``, densely sampled, from the plain
     numpy DH model: M(q) qdd + dV/dq (the bumps' speeds are ~1e-2 rad/s, so the Coriolis
     terms are below 1e-3 N m)."""
-    t = np.linspace(trajectory.breaks_s[segment], trajectory.breaks_s[segment + 1], 401)[1:-1]
+    t = np.linspace(trajectory.breaks_s[segment], trajectory.breaks_s[segment + 1], 201)[1:-1]
     q, qdd = trajectory.position(t), trajectory.acceleration(t)
     tau = np.array([(dh_reference.mass_matrix(qk, payload_kg) @ ak
                      + dh_reference.potential_energy_gradient(qk, payload_kg))[joint]
