@@ -40,9 +40,8 @@ class CheckMethod(Enum):
 
 
 _METHOD_DESCRIPTIONS = MappingProxyType({
-    CheckMethod.EXACT: "exact: extrema from segment ends and the real roots of a "
-                       "polynomial holding every stationary point (the next derivative; for "
-                       "Eq. 9 its squared stationarity condition)",
+    CheckMethod.EXACT: "exact: polynomial extrema from segment ends and real roots of the "
+                       "next derivative",
     CheckMethod.CERTIFIED: "certified: every instant proven by adaptive subdivision with a "
                            "rigorous curvature bound between samples, worst point refined",
     CheckMethod.SAMPLED: "at the sample instants only (recorded or exact values); nothing "
