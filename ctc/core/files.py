@@ -10,7 +10,7 @@ import math
 import os
 import sys
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -134,11 +134,27 @@ def parse_json_text(text: str, path: str) -> object:
                              "limit)", path=path) from None
 
 
+def iter_csv_rows(text: str, path: str, first_row: int = 1) -> Iterator[list[str]]:
+    """The rows of CSV text one by one; malformed CSV (a lone carriage return inside a
+    field, a NUL) is an :class:`InputFileError` naming the row."""
+    reader = csv.reader(io.StringIO(text, newline=""))
+    try:
+        yield from reader
+    except csv.Error as exc:
+        raise InputFileError(f"malformed CSV ({exc})", path=path,
+                             row=first_row + reader.line_num - 1) from None
+
+
+def csv_rows(text: str, path: str, first_row: int = 1) -> list[list[str]]:
+    """Every row of CSV text (see :func:`iter_csv_rows`)."""
+    return list(iter_csv_rows(text, path, first_row))
+
+
 def read_csv_rows(path: str | Path) -> list[list[str]]:
     """The non-blank rows of a CSV file; a missing, unreadable or empty file is an error."""
     p = str(path)
     text = read_text_file(path)
-    rows = [row for row in csv.reader(io.StringIO(text)) if any(c.strip() for c in row)]
+    rows = [row for row in csv_rows(text, p) if any(c.strip() for c in row)]
     if not rows:
         raise InputFileError("file is empty", path=p)
     return rows

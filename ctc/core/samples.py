@@ -7,7 +7,6 @@ derivatives that were not recorded are estimates. :class:`TrajectorySamples` say
 
 from __future__ import annotations
 
-import csv
 import io
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -16,7 +15,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ctc.core.files import read_text_file, write_text_atomic
+from ctc.core.files import csv_rows, iter_csv_rows, read_text_file, write_text_atomic
 from ctc.errors import InputFileError, TrajectoryError
 
 EXACT = "exact"
@@ -282,7 +281,7 @@ def _careful_table(text: str, start: int, header: list[str], path: str) -> np.nd
     blocks = []
     pending: list[list[str]] = []
     row = 2
-    for cells in csv.reader(io.StringIO(text[start:])):
+    for cells in iter_csv_rows(text[start:], path, first_row=2):
         if not any(c.strip() for c in cells):
             continue
         pending.append(cells)
@@ -300,7 +299,8 @@ def csv_header(text: str, path: str) -> tuple[list[str], int]:
     if not text.strip():
         raise InputFileError("file is empty", path=path)
     start = _header_end(text)
-    return next(csv.reader([text[:start]])), start
+    rows = csv_rows(text[:start], path)
+    return (rows[0] if rows else []), start
 
 
 def csv_body(text: str, start: int, header: list[str], path: str) -> np.ndarray:

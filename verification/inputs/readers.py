@@ -19,8 +19,6 @@ and the column.
 
 from __future__ import annotations
 
-import csv
-import io
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
@@ -28,6 +26,7 @@ from typing import Literal, overload
 
 import numpy as np
 
+from ctc.core.files import csv_rows
 from ctc.core.samples import (
     RECORDED,
     TrajectorySamples,
@@ -190,7 +189,8 @@ def _first_line(text: str) -> str:
 
 
 def _split_commas(line: str) -> list[str]:
-    return next(csv.reader(io.StringIO(line)))
+    rows = csv_rows(line, "<rtde>")
+    return rows[0] if rows else []
 
 
 def _rtde_rows(text: str) -> tuple[list[str], list[tuple[int, list[str]]]]:
