@@ -50,6 +50,12 @@ def recognised_by_path(path: str | Path) -> str | None:
     return next((f.name for f in EXCHANGE_FORMATS if f.recognises_path(p)), None)
 
 
+# How much of a text the recognisers look at: every format shows its kind in its first
+# lines, and a 2,000,000-row CSV must not be split into lines just to learn it is no YAML.
+RECOGNITION_PREFIX_CHARS = 65_536
+
+
 def recognised_by_text(text: str) -> str | None:
-    """The name of the format ``text`` is, or None."""
-    return next((f.name for f in EXCHANGE_FORMATS if f.recognises_text(text)), None)
+    """The name of the format ``text`` is (judged by its first 64 KiB), or None."""
+    head = text[:RECOGNITION_PREFIX_CHARS]
+    return next((f.name for f in EXCHANGE_FORMATS if f.recognises_text(head)), None)
