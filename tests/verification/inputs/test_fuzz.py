@@ -31,8 +31,11 @@ from verification.inputs.readers import TrajectoryFormat, load_parts
 from verification.outputs.ros_yaml import joint_trajectory_yaml
 from verification.outputs.urscript import write_urscript
 
-# (max_examples) of the short run in the normal suite, and of the long one (slow)
-RUNS = [pytest.param(10, id="short"), pytest.param(1500, id="long", marks=pytest.mark.slow)]
+# max_examples of the short run in the normal suite, and of the long one (slow; the
+# environment's CTC_FUZZ_EXAMPLES overrides it)
+LONG_EXAMPLES = int(os.environ.get("CTC_FUZZ_EXAMPLES", "1500"))
+RUNS = [pytest.param(10, id="short"),
+        pytest.param(LONG_EXAMPLES, id="long", marks=pytest.mark.slow)]
 TEXT_FORMATS = [f for f in TrajectoryFormat if f is not TrajectoryFormat.ROSBAG]
 
 
