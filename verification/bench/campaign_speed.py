@@ -50,6 +50,12 @@ class CampaignRun:
         return self.tasks / self.elapsed_s if self.elapsed_s > 0.0 else float("nan")
 
     @property
+    def cpu_per_task_s(self) -> float | None:
+        """The workers' CPU time per task [s]: what the engine costs, whatever share of the
+        cores a busy machine gives it."""
+        return None if self.cpu_s is None or self.tasks == 0 else self.cpu_s / self.tasks
+
+    @property
     def cpu_share(self) -> float | None:
         """The workers' CPU time per wall second (at most ``jobs``; well below it on a
         machine whose cores are busy with other work)."""
@@ -60,7 +66,8 @@ class CampaignRun:
                 "start_up_s": self.start_up_s, "elapsed_s": self.elapsed_s,
                 "tasks_per_s": self.tasks_per_s, "same_records": self.same_records,
                 "refused": self.refused, "violations": self.violations,
-                "crashed": self.crashed, "cpu_s": self.cpu_s, "cpu_share": self.cpu_share}
+                "crashed": self.crashed, "cpu_s": self.cpu_s, "cpu_share": self.cpu_share,
+                "cpu_per_task_s": self.cpu_per_task_s}
 
 
 @dataclass(frozen=True)

@@ -167,10 +167,11 @@ def _campaign_lines(result: BenchResult) -> list[str]:
     lines = ["campaign throughput (seeded random tasks, half near the limits; workers started "
              "and warm before the clock)",
              f"  {'engine':<8}{'workers':>8}{'tasks':>7}{'start-up':>11}{'tasks/s':>9}"
-             f"{'CPU/wall':>9}{'refused':>9}{'viol.':>7}  records"]
+             f"{'CPU/wall':>9}{'CPU/task':>10}{'refused':>9}{'viol.':>7}  records"]
     for r in c.runs:
         lines.append(f"  {r.engine:<8}{r.jobs:>8}{r.tasks:>7}{_time(r.start_up_s):>11}"
-                     f"{r.tasks_per_s:>9.3g}{_num(r.cpu_share, '.2f'):>9}{r.refused:>9}"
+                     f"{r.tasks_per_s:>9.3g}{_num(r.cpu_share, '.2f'):>9}"
+                     f"{_time(r.cpu_per_task_s):>10}{r.refused:>9}"
                      f"{r.violations:>7}  "
                      f"{'same as 1 worker' if r.same_records else 'DIFFER from 1 worker'}")
     lines.append(f"  local speed-up 2 vs 1 workers: {_num(c.local_speedup, '.3g')}; Ray per "
