@@ -174,9 +174,11 @@ def _campaign_lines(result: BenchResult) -> list[str]:
                      f"{_time(r.cpu_per_task_s):>10}{r.refused:>9}"
                      f"{r.violations:>7}  "
                      f"{'same as 1 worker' if r.same_records else 'DIFFER from 1 worker'}")
+    overhead = c.ray_overhead_per_task_s
+    extra = "-" if overhead is None else f"{overhead * 1e3:+.1f} ms"
     lines.append(f"  local speed-up 2 vs 1 workers: {_num(c.local_speedup, '.3g')}; Ray per "
-                 f"task: {_time(c.ray_overhead_per_task_s)} over local (2 workers), empty-call "
-                 f"round trip {_time(c.ray_round_trip_s)}"
+                 f"task: {extra} wall over local (2 workers), empty-call round trip "
+                 f"{_time(c.ray_round_trip_s)}"
                  + (f"; Ray: {c.ray_error}" if c.ray_error else ""))
     return lines
 
