@@ -9,7 +9,11 @@ test suite's invariant tasks but do not import from the tests):
   half-range U(0.6, 2.5) rad around a centre U(-0.5, 0.5) * half-range, a speed limit
   U(1, 3.14) rad/s, an acceleration limit U(3, 40) rad/s^2, a derating k U(0.05, 0.4) /s
   (when on) and a payload U(0.5, 5) kg (when on), the UR5e effort limits as torque limits;
-  then 2 to 8 waypoints, each joint uniform in the inner 80% of its range.
+  then 2 to 8 waypoints from :func:`random_waypoints` (a second stream of the same seed).
+  Half of :func:`random_tasks` (the odd offsets) are near-limit tasks.
+* :func:`random_waypoints`: each joint uniform in the inner 80% of its range; in a
+  near-limit set, at every waypoint two or three joints (drawn) sit within 1-8% of the
+  range width from one of their range ends (end and distance drawn per joint).
 * :func:`single_move`: a rest-to-rest move between two configurations drawn uniformly in
   the inner 80% of Table 2's ranges (``table2``: torque limits present, they do not bind at
   6.28 rad/s^2).
@@ -27,6 +31,7 @@ import numpy as np
 from ctc.core.problem import PlanningProblem
 from ctc.core.spec import BuiltinSpec, ConstraintSpec, builtin_spec
 from ctc.core.waypoints import TABLE1, Waypoints
+from ctc.errors import ConfigError
 from ur5e.parameters import EFFORT_LIMITS_NM
 
 # The jerk limit of the seed's jerk-limited Table 1 variant (ruckig's jerk-limited optimum
@@ -106,22 +111,58 @@ def random_spec(rng: np.random.Generator, *, derating: bool, payload: bool) -> C
         payload_kg=mass, name=f"random{'-' + flags if flags else ''}")
 
 
-def random_task(seed: int) -> BenchProblem:
-    """One random task (2 to 8 waypoints under a random spec) from ``seed``."""
+# A near-limit waypoint has this many joints (inclusive range) near a range end, each
+# within this fraction of the range width from the end.
+NEAR_LIMIT_JOINTS = (2, 3)
+NEAR_LIMIT_FRACTION = (0.01, 0.08)
+# The waypoints' own stream of a task's seed (the spec is drawn from the seed itself).
+_WAYPOINT_STREAM = 1
+
+
+def random_waypoints(seed: int, spec: ConstraintSpec, n_waypoints: int, *,
+                     near_limits: bool = False) -> Waypoints:
+    """``n_waypoints`` seeded waypoints inside ``spec``'s position ranges [rad].
+
+    Every joint is uniform in the inner 80% of its range; with ``near_limits`` two or
+    three joints of every waypoint instead lie 1-8% of the range width from one of their
+    range ends. The same arguments give the same waypoints.
+    """
+    if not (isinstance(n_waypoints, int) and n_waypoints >= 2):
+        raise ConfigError("random_waypoints", "n_waypoints", n_waypoints, "an integer >= 2")
+    rng = np.random.default_rng([seed, _WAYPOINT_STREAM])
+    lo, hi = spec.position_min_rad, spec.position_max_rad
+    span = hi - lo
+    q = lo + span * rng.uniform(0.1, 0.9, (n_waypoints, lo.size))
+    if near_limits:
+        for row in q:
+            joints = rng.choice(lo.size, int(rng.integers(NEAR_LIMIT_JOINTS[0],
+                                                          NEAR_LIMIT_JOINTS[1] + 1)),
+                                replace=False)
+            gap = rng.uniform(*NEAR_LIMIT_FRACTION, joints.size) * span[joints]
+            at_top = rng.integers(2, size=joints.size).astype(bool)
+            row[joints] = np.where(at_top, hi[joints] - gap, lo[joints] + gap)
+    kind = "near" if near_limits else "random"
+    return Waypoints(q, name=f"{kind}{seed}")
+
+
+def random_task(seed: int, *, near_limits: bool = False) -> BenchProblem:
+    """One random task (2 to 8 waypoints under a random spec) from ``seed``; with
+    ``near_limits`` its waypoints hug the range ends (see :func:`random_waypoints`)."""
     rng = np.random.default_rng(seed)
     derating, payload = bool(rng.integers(2)), bool(rng.integers(2))
     spec = random_spec(rng, derating=derating, payload=payload)
     count = int(rng.integers(2, 9))
-    lo, hi = spec.position_min_rad, spec.position_max_rad
-    q = lo + (hi - lo) * rng.uniform(0.1, 0.9, (count, 6))
-    waypoints = Waypoints(q, name=f"random{seed}")
-    return BenchProblem(f"random/{seed}", ProblemGroup.RANDOM, PlanningProblem(waypoints, spec),
-                        seed, f"{count} waypoints under {spec.name}")
+    waypoints = random_waypoints(seed, spec, count, near_limits=near_limits)
+    kind = "near" if near_limits else "random"
+    where = ", near the range ends" if near_limits else ""
+    return BenchProblem(f"{kind}/{seed}", ProblemGroup.RANDOM, PlanningProblem(waypoints, spec),
+                        seed, f"{count} waypoints under {spec.name}{where}")
 
 
 def random_tasks(count: int, base_seed: int = RANDOM_TASK_SEED) -> tuple[BenchProblem, ...]:
-    """``count`` random tasks with seeds base_seed, base_seed + 1, ..."""
-    return tuple(random_task(base_seed + i) for i in range(count))
+    """``count`` random tasks with seeds base_seed, base_seed + 1, ...; the odd offsets
+    are near-limit tasks, so half of them (rounded down) are."""
+    return tuple(random_task(base_seed + i, near_limits=i % 2 == 1) for i in range(count))
 
 
 def single_move(seed: int) -> BenchProblem:

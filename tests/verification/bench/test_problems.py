@@ -12,6 +12,8 @@ from ctc.core.waypoints import TABLE1, Waypoints
 from verification.bench.problems import (
     collinear_deviation_rad,
     random_task,
+    random_tasks,
+    random_waypoints,
     random_walk_waypoints,
     single_move,
     table1_problems,
@@ -57,3 +59,37 @@ def test_collinear_deviation():
     assert collinear_deviation_rad(Waypoints(q)) == math.inf
     kinked = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
     assert collinear_deviation_rad(Waypoints(kinked)) == pytest.approx(0.5)
+
+
+def test_random_waypoints_are_fixed_by_their_seed_and_inside_the_ranges():
+    """The same seed gives the same waypoints; every waypoint lies inside the range."""
+    spec = load_spec("table2")
+    a = random_waypoints(5, spec, 6, near_limits=True)
+    b = random_waypoints(5, spec, 6, near_limits=True)
+    np.testing.assert_array_equal(a.positions_rad, b.positions_rad)
+    assert not np.array_equal(a.positions_rad,
+                              random_waypoints(6, spec, 6, near_limits=True).positions_rad)
+    for near in (False, True):
+        q = random_waypoints(7, spec, 8, near_limits=near).positions_rad
+        assert np.all(q > spec.position_min_rad) and np.all(q < spec.position_max_rad)
+
+
+def test_near_limit_waypoints_have_two_or_three_joints_near_an_end():
+    """In a near-limit set every waypoint has 2 or 3 joints within 1-8% of a range end,
+    the others in the inner 80%; a plain set has none within 10%."""
+    spec = load_spec("table2")
+    lo, span = spec.position_min_rad, spec.position_max_rad - spec.position_min_rad
+    for seed in range(20):
+        frac = (random_waypoints(seed, spec, 5, near_limits=True).positions_rad - lo) / span
+        gap = np.minimum(frac, 1.0 - frac)
+        near = (gap >= 0.01 - 1e-12) & (gap <= 0.08 + 1e-12)
+        assert np.all(np.isin(near.sum(axis=1), (2, 3))), seed
+        assert np.all(gap[~near] >= 0.1 - 1e-12), seed
+        plain = (random_waypoints(seed, spec, 5).positions_rad - lo) / span
+        assert np.all(np.minimum(plain, 1.0 - plain) >= 0.1 - 1e-12)
+
+
+def test_random_tasks_alternate_plain_and_near_limit():
+    """Half the random tasks (odd offsets) are near-limit ones, named so."""
+    names = [t.name for t in random_tasks(4)]
+    assert names == ["random/8000", "near/8001", "random/8002", "near/8003"]
