@@ -37,6 +37,7 @@ from ctc.planners.base import Planner, PlannerKind, PlanOutput
 from ctc.planners.improved.boundary import boundary_on_stated_path
 from ctc.planners.improved.config import ImprovedCtcConfig
 from ctc.planners.improved.grid_retiming import GridRetimer
+from ctc.planners.improved.path_range import keep_inside_range
 from ctc.planners.improved.piece import plan_piece
 from ctc.planners.improved.reference import ReferenceTask
 from ctc.planners.improved.search import reference_pieces, search_reference
@@ -92,7 +93,9 @@ class ImprovedCtcPlanner(Planner):
         """The searched reference's stop-free pieces, the search's figures, and a note
         when the reference stops at a reversal."""
         search = search_reference(task, spec, self.config, retimer)
-        pieces = reference_pieces(task, search.chosen)
+        searched = reference_pieces(task, search.chosen)
+        pieces = [kept for path, boundary in searched
+                  for kept in keep_inside_range(path, boundary, spec, self.name)]
         figures: dict[str, object] = {
             "path": f"reference ({search.chosen.label})",
             "reference_candidates": {
@@ -104,6 +107,11 @@ class ImprovedCtcPlanner(Planner):
             "segment_durations_s": search.chosen.durations_s.tolist(),
         }
         notes = []
+        if [p[0] for p in pieces] != [p[0] for p in searched]:
+            figures["range_repaired"] = True
+            notes.append("the searched path left the position range; the offending joints' "
+                         "waypoint slopes were limited so they approach the range ends "
+                         "monotonically")
         if len(pieces) > 1:
             notes.append(f"the path reverses at {len(pieces) - 1} waypoint(s), where the "
                          "arm stops")

@@ -14,6 +14,7 @@ from ctc.planners.improved.config import ImprovedCtcConfig
 from ctc.planners.improved.planner import ImprovedCtcPlanner
 from ctc.planners.traditional import TraditionalCtcPlanner
 from tests.helpers.random_tasks import random_task
+from verification.bench.problems import random_task as near_limit_task
 from verification.suite import verify
 
 LOWER_BOUND_TABLE1_S = 1.5708 / 3.14 + 3.14 / 6.28  # joints 1 and 4, bang-bang
@@ -125,10 +126,34 @@ def test_random_jerk_limited_tasks_pass_exact_verification(planner):
     print(f"30 random jerk-limited tasks, worst margin {worst:.3e}")
 
 
+def _check_near_limit(planner: ImprovedCtcPlanner, seeds: range | tuple[int, ...]) -> float:
+    """Plan near-limit tasks; every one is planned (never refused) and verified exactly."""
+    worst = np.inf
+    for seed in seeds:
+        task = near_limit_task(seed, near_limits=True)
+        result = planner.plan(task.problem)  # a PlanningError here is a refusal
+        report = verify(result.trajectory, task.spec, waypoints=task.problem.waypoints,
+                        require_rest=True)
+        assert report.passed, f"near-limit seed {seed}: {report.violations}"
+        worst = min(worst, min(r.margin for r in report.results
+                               if r.limit is not None and r.margin is not None))
+    return worst
+
+
+def test_near_limit_tasks_are_never_refused_and_stay_in_range(planner):
+    """Seeded tasks with two or three joints within 1-8% of a range end at every waypoint
+    (two whose searched path overshoots, 18 and 25): each is planned and passes every
+    exact check, the position range among them."""
+    worst = _check_near_limit(planner, (18, 25, 0, 1))
+    print(f"near-limit tasks, worst margin {worst:.3e}")
+
+
 @pytest.mark.slow
 def test_ten_thousand_random_tasks_pass_exact_verification(planner):
-    """10,000 seeded random tasks, a tenth of them jerk-limited, all pass exactly."""
-    worst = min(_check_invariants(planner, range(10000, 19000)),
+    """10,000 seeded random tasks, 3,000 of them near the range ends and 1,000
+    jerk-limited: none refused, all pass exactly."""
+    worst = min(_check_invariants(planner, range(10000, 16000)),
+                _check_near_limit(planner, range(30000, 33000)),
                 _check_invariants(planner, range(20000, 21000), jerk=True))
     print(f"10,000 random tasks, worst margin {worst:.3e}")
 
