@@ -19,6 +19,8 @@ waypoint the arm stops there and the path is split (each piece then runs rest to
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from ctc.core.path import JointPath, path_from_hermite
@@ -121,7 +123,7 @@ def _split_at_stops(s: np.ndarray, q: np.ndarray, v: np.ndarray, a: np.ndarray,
     stops = [k for k in range(1, s.size - 1) if np.max(np.abs(v[k])) <= STOP_SLOPE]
     bounds = [0, *stops, s.size - 1]
     out = []
-    for i, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:])):
+    for i, (lo, hi) in enumerate(itertools.pairwise(bounds)):
         b = {"start_speed": 0.0, "start_acceleration": 0.0, "end_speed": 0.0,
              "end_acceleration": 0.0}
         if i == 0:
@@ -164,11 +166,10 @@ def keep_inside_range(path: JointPath, boundary: dict[str, float], spec: Constra
     out: list[Piece] = []
     for span, piece_boundary in pieces:
         ps, pq, pv, pa = s[span] - s[span][0], q[span], v[span].copy(), a[span].copy()
-        for end, k, seg in (("start", 0, 0), ("end", -1, -1)):
+        chord = np.diff(pq, axis=0) / np.diff(ps)[:, None]
+        for end, k in (("start", 0), ("end", -1)):
             if _rest_end(piece_boundary, end) and np.max(np.abs(pv[k])) <= STOP_SLOPE:
-                pv[k] = (pq[seg + 1 if seg == 0 else -1] - pq[0 if seg == 0 else -2]) \
-                    / (ps[1] - ps[0] if seg == 0 else ps[-1] - ps[-2])
-                pa[k] = 0.0
+                pv[k], pa[k] = chord[k], 0.0  # a regular direction at the new stop
         out.extend(keep_inside_range(path_from_hermite(ps, pq, pv, pa), piece_boundary,
                                      spec, planner))
     return out

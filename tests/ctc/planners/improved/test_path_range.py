@@ -43,7 +43,7 @@ def _overshooting_path():
 def test_repair_puts_an_overshooting_path_inside_and_keeps_it_c2():
     """A path leaving the range between waypoints comes back inside (exact), still passes
     every waypoint at its breaks and is C2 at the breaks."""
-    spec, s, q, path = _overshooting_path()
+    spec, _, q, path = _overshooting_path()
     assert path_range_excess(path, spec) > 1e-3
     pieces = keep_inside_range(path, REST, spec, "improved")
     for piece, _ in pieces:
@@ -78,3 +78,23 @@ def test_a_fixed_moving_start_that_must_leave_the_range_is_refused():
     moving = {**REST, "start_speed": 1.0}
     with pytest.raises(PlanningError, match="position range"):
         keep_inside_range(path, moving, spec, "improved")
+
+
+def test_a_forced_stop_splits_the_path_into_rest_to_rest_pieces():
+    """Every joint turns at a waypoint by its upper end but the path runs through it
+    moving: the repair stops the arm there, so two pieces, each inside, regular at ends."""
+    spec = builtin_spec("table2")
+    top = spec.position_max_rad
+    q = np.array([top - 0.5, top - 0.01, top - 0.5])
+    s = np.array([0.0, 1.0, 2.0])
+    v = np.zeros((3, 6))
+    v[1] = 0.5
+    path = path_from_hermite(s, q, v, np.zeros((3, 6)))
+    assert path_range_excess(path, spec) > 1e-3
+    pieces = keep_inside_range(path, REST, spec, "improved")
+    assert len(pieces) == 2
+    for piece, boundary in pieces:
+        assert path_range_excess(piece, spec) <= 0.0
+        assert boundary == REST
+        ends = piece.evaluate(piece.breaks[[0, -1]], 1)
+        assert np.all(np.linalg.norm(ends, axis=1) > 1e-3)
