@@ -24,6 +24,41 @@ class SplineBoundary(Enum):
     NATURAL = "natural"         # zero second derivative at both ends
 
 
+class SplineKnots(Enum):
+    """Where a spline through waypoints puts its knots on s in [0, 1]."""
+
+    UNIFORM = "uniform"   # evenly spaced (toppra's SplineInterpolator examples)
+    CHORD = "chord"       # by cumulative joint-space distance between waypoints
+
+
+@dataclass(frozen=True)
+class UserSpline:
+    """A cubic spline as a toppra user builds it: end condition and knot placement."""
+
+    boundary: SplineBoundary
+    knots: SplineKnots
+
+    @property
+    def label(self) -> str:
+        return f"{self.boundary.value}/{self.knots.value}"
+
+
+# The four splines a toppra user picks from for rest-to-rest motion (scipy CubicSpline
+# bc_type "clamped" or "not-a-knot", knots uniform or by chord length).
+USER_SPLINES = tuple(UserSpline(b, k) for b in (SplineBoundary.CLAMPED,
+                                                SplineBoundary.NOT_A_KNOT)
+                     for k in (SplineKnots.UNIFORM, SplineKnots.CHORD))
+
+
+def knot_positions(waypoints_rad: np.ndarray, knots: SplineKnots) -> np.ndarray:
+    """(N,) path coordinates in [0, 1] of the waypoints (N, n) [rad] under ``knots``."""
+    q = np.asarray(waypoints_rad, dtype=float)
+    if knots is SplineKnots.UNIFORM:
+        return np.linspace(0.0, 1.0, q.shape[0])
+    chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
+    return chord / chord[-1]
+
+
 @dataclass(frozen=True, eq=False)
 class JointPath:
     """Piecewise polynomial q(s): ``breaks`` (M+1,) in s, ``coefficients`` (M, K+1, n).
@@ -83,6 +118,12 @@ def spline_path(waypoints_rad: np.ndarray, boundary: SplineBoundary = SplineBoun
     # scipy stores (4, M, n) in descending powers of the local coordinate.
     coefficients = np.transpose(spline.c[::-1], (1, 0, 2))
     return JointPath(s, coefficients, s)
+
+
+def user_spline_path(waypoints_rad: np.ndarray, spline: UserSpline) -> JointPath:
+    """The cubic spline ``spline`` through distinct waypoints (N, n) [rad]."""
+    return spline_path(waypoints_rad, spline.boundary,
+                       knot_positions(waypoints_rad, spline.knots))
 
 
 def path_from_hermite(waypoint_s: np.ndarray, q: np.ndarray, dq: np.ndarray,

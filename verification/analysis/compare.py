@@ -7,10 +7,13 @@ planner and path with the duration and its ratio to the best, the solve time, th
 utilisation of each limit, peak jerk and acceleration jumps, the violations (count and
 worst, never rounded), and the distance from the waypoints.
 
-The path-following baselines (drake, toppra) run on the problem's stated path, or the
-default spline through the waypoints; when the improved CTC returns its own geometric path
-they also run on that path, as extra rows, so baselines and CTC are compared on the same
-geometry. A planner that fails gives a row with its status and reason, never a silent gap.
+The path-following baselines (drake, toppra) run on the problem's stated path, or on the
+cubic spline a toppra user would pick: the shortest of the four (clamped or not-a-knot,
+knots uniform or by chord length) that stays inside the position range, which the row's
+details and a line under the table name (or say that none stays inside); when the
+improved CTC returns its own geometric path they also run on that path, as extra rows, so
+baselines and CTC are compared on the same geometry. A planner that fails gives a row with
+its status and reason, never a silent gap.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from ctc.core.problem import PlanningProblem
 from ctc.core.trajectory import JointTrajectory
 from ctc.errors import ConfigError
 from ctc.planners.base import Planner, PlannerKind, PlanResult, PlanStatus
+from ctc.planners.baselines.spline_choice import fastest_in_range, user_spline_candidates
 from ctc.planners.registry import make_planner
 from ur5e.errors import ToolkitError
 from verification.analysis.planning import timed_plan
@@ -45,7 +49,7 @@ UTILISATION_CHECKS = ("position", "velocity", "acceleration", "acceleration_dera
 
 # Row path labels.
 OWN_PATH = "own"              # the CTC planners build their own path through the waypoints
-SPLINE_PATH = "spline"        # not-a-knot cubic through the waypoints at uniform s
+SPLINE_PATH = "spline"        # the shortest user cubic spline inside the range (spline_choice)
 STATED_PATH = "stated"        # problem.path
 IMPROVED_PATH = "improved"    # the improved CTC's path (PlanResult.path)
 
@@ -241,6 +245,20 @@ def _run_row(planner: Planner, path: str, problem: PlanningProblem,
     return _verified_row(label, planner.name, path, result, problem)
 
 
+def _spline_row(planner: Planner, problem: PlanningProblem, repeat: int) -> ComparisonRow:
+    """The planner on the shortest user spline inside the range (a toppra user's choice),
+    or the shortest of all, said so, when none stays inside."""
+    choice = fastest_in_range(user_spline_candidates(problem),
+                              lambda c: _run_row(planner, SPLINE_PATH, c.problem, repeat),
+                              lambda row: row.duration_s)
+    row = choice.outcome
+    return dataclasses.replace(
+        row, details={**row.details,
+                      "spline_choice": {**choice.summary(lambda r: r.duration_s),
+                                        "description": choice.describe()}},
+        notes=(*row.notes, f"spline: {choice.describe()}"))
+
+
 def compare(problem: PlanningProblem, kinds: Sequence[PlannerKind] = ALL_PLANNERS, *,
             repeat: int = 1, planners: Mapping[PlannerKind, Planner] | None = None,
             extra_planners: Sequence[Planner] = ()) -> Comparison:
@@ -255,11 +273,14 @@ def compare(problem: PlanningProblem, kinds: Sequence[PlannerKind] = ALL_PLANNER
     kinds = tuple(PlannerKind(k) for k in kinds)
     chosen = [(planners or {}).get(k) or make_planner(k) for k in dict.fromkeys(kinds)]
     chosen += list(extra_planners)
-    baseline_path = STATED_PATH if problem.path is not None else SPLINE_PATH
     rows: list[ComparisonRow] = []
     for planner in chosen:
-        path = baseline_path if planner.kind in PATH_FOLLOWERS else OWN_PATH
-        rows.append(_run_row(planner, path, problem, repeat))
+        if planner.kind not in PATH_FOLLOWERS:
+            rows.append(_run_row(planner, OWN_PATH, problem, repeat))
+        elif problem.path is not None:
+            rows.append(_run_row(planner, STATED_PATH, problem, repeat))
+        else:
+            rows.append(_spline_row(planner, problem, repeat))
     improved_path = next((r.result.path for r in rows if r.planner == PlannerKind.IMPROVED.value
                           and r.result is not None and r.result.path is not None), None)
     if improved_path is not None:
@@ -337,6 +358,10 @@ def format_comparison(comparison: Comparison) -> str:
     out.append(f"ratio: duration / best ({best}, shortest among {among}); "
                f"solve_ms: median of {comparison.repeat} run(s) after a warm-up; "
                "peak_jerk within segments [rad/s^3], acc_jump at breaks [rad/s^2]")
+    for r in comparison.rows:
+        spline = r.details.get("spline_choice")
+        if isinstance(spline, Mapping):
+            out.append(f"{r.label}: {spline['description']}")
     for r in comparison.failed:
         out.append(f"{r.label} failed ({r.status}): {r.error}")
     return "\n".join(out) + "\n"

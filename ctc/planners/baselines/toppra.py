@@ -236,7 +236,13 @@ def run_toppra(path: JointPath, grid: np.ndarray, spec: ConstraintSpec,
     instance = ta.TOPPRA(constraints, toppra_path(path), gridpoints=grid,
                          solver_wrapper=config.solver_wrapper.value,
                          parametrizer="ParametrizeConstAccel")
-    sd_start, sd_end = _resolve_free_speeds(instance, sdot_start, sdot_end)
+    try:
+        sd_start, sd_end = _resolve_free_speeds(instance, sdot_start, sdot_end)
+    except AssertionError as exc:  # toppra asserts sdmin <= sdmax on an empty set
+        raise PlanningError(
+            "toppra found no controllable path speed (its set computation failed: "
+            f"{exc!r})", planner=PLANNER, status=PlanStatus.INFEASIBLE,
+            details={"sdot_start": sdot_start, "sdot_end": sdot_end}) from exc
     # toppra logs a warning and returns None on failure; we raise instead.
     output = instance.compute_trajectory(sd_start, sd_end)
     data = instance.problem_data

@@ -13,8 +13,8 @@ from verification.bench.problems import (
     collinear_deviation_rad,
     random_task,
     random_tasks,
-    random_waypoints,
     random_walk_waypoints,
+    random_waypoints,
     single_move,
     table1_problems,
 )

@@ -27,10 +27,12 @@ def test_json_rows_carry_the_required_fields(tmp_path):
     for row in data["rows"]:
         assert row["duration_s"] > 0 and row["solve_time_s"] > 0
         # the peers impose torque at grid points only: an overshoot between them is a
-        # violation the row must count and name, not hide
+        # violation the row must count and name, not hide (on the chosen spline, measured
+        # up to 3.3e-4 past the limit)
         assert isinstance(row["violations"], int) and row["violations"] >= 0
         assert (row["violations"] > 0) == (row["worst_violation"] is not None)
-        assert row["utilisation"]["torque"] == pytest.approx(1.0, abs=1e-5)
+        assert row["utilisation"]["torque"] == pytest.approx(1.0, abs=1e-3)
+        assert row["details"]["spline_choice"]["in_range"] is True
 
 
 def test_cli_exit_codes(tmp_path, capsys):
