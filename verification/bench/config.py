@@ -25,15 +25,16 @@ class BenchConfig:
     """How much to measure; ``label`` names the preset (``full`` or ``quick``).
 
     ``*_repeats`` are timed calls after one warm-up; ``random_tasks`` and ``single_moves``
-    are counts of fixed-seed problems; the sweeps' sizes are waypoint counts and grid
-    intervals; ``verify_samples`` x 6 joints and ``verify_segments`` size the verification
-    speed cases.
+    are counts of fixed-seed problems (half the random tasks near the range ends; one
+    timed call each by default, as 200 tasks give the medians); the sweeps' sizes are
+    waypoint counts and grid intervals; ``verify_samples`` x 6 joints and
+    ``verify_segments`` size the verification speed cases.
     """
 
     label: str = "full"
     table1_repeats: int = 100
-    random_tasks: int = 20
-    random_repeats: int = 5
+    random_tasks: int = 200
+    random_repeats: int = 1
     single_moves: int = 10
     single_repeats: int = 10
     ruckig_repeats: int = 1000
@@ -60,7 +61,7 @@ class BenchConfig:
     def quick(cls) -> BenchConfig:
         """A short run (well under a minute on an idle 2-core machine): few repeats and
         problems, small sweeps. Its p99 is the largest of a few calls."""
-        return cls(label="quick", table1_repeats=3, random_tasks=1, random_repeats=1,
+        return cls(label="quick", table1_repeats=3, random_tasks=4, random_repeats=1,
                    single_moves=1, single_repeats=1, ruckig_repeats=100,
                    waypoint_counts=(2, 4, 8), grid_intervals=(50, 100, 200),
                    scaling_repeats=1, verify_samples=10_000, verify_segments=1_000,

@@ -3,6 +3,7 @@ problem: every planner and applicable peer, timed, verified and bounded."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from collections.abc import Callable, Mapping
@@ -12,7 +13,8 @@ import numpy as np
 from ctc.core.problem import PlanningProblem
 from ctc.core.samples import TrajectorySamples
 from ctc.core.trajectory import JointTrajectory
-from ctc.planners.base import Planner
+from ctc.planners.base import Planner, PlannerKind, PlanResult
+from ctc.planners.baselines.spline_choice import fastest_in_range, user_spline_candidates
 from ctc.planners.registry import make_planner
 from ur5e.errors import ToolkitError
 from verification.analysis.lower_bound import problem_lower_bound
@@ -33,9 +35,11 @@ from verification.bench.peers import (
 )
 from verification.bench.problems import BenchProblem
 from verification.bench.records import PlannerRun, ProblemRecord
-from verification.bench.timing import TimingStats, time_planners
+from verification.bench.timing import TimingStats, attempt, time_planners
 from verification.errors import PeerError
 from verification.suite import verify
+
+PATH_FOLLOWER_NAMES = frozenset({PlannerKind.DRAKE.value, PlannerKind.TOPPRA.value})
 
 
 class BenchSession:
@@ -134,15 +138,47 @@ def peer_runs(session: BenchSession, problem: PlanningProblem, repeats: int
     return runs
 
 
+def _planned_duration(outcome: tuple[PlanResult | None, str, str | None]) -> float | None:
+    return None if outcome[0] is None else outcome[0].trajectory.duration_s
+
+
+def spline_runs(session: BenchSession, problem: PlanningProblem, name: str, repeats: int
+                ) -> list[PlannerRun]:
+    """A path-following planner on the shortest user spline inside the range (each
+    in-range spline planned once untimed to choose; the chosen one timed and verified).
+
+    The run's details say which spline, whether it stays inside, and every spline's
+    duration; with none inside, the shortest of all is run and said so.
+    """
+    planner = session.planners[name]
+    choice = fastest_in_range(user_spline_candidates(problem),
+                              lambda c: attempt(planner, c.problem), _planned_duration)
+    runs = planner_runs(session, choice.candidate.problem, {name: planner}, repeats,
+                        verified=True)
+    return [dataclasses.replace(run, details={
+        **run.details, "spline_choice": {**choice.summary(_planned_duration),
+                                         "description": choice.describe()}})
+        for run in runs]
+
+
 def run_problem(session: BenchSession, bench_problem: BenchProblem, repeats: int
                 ) -> ProblemRecord:
-    """Every planner and applicable peer on one problem: timed, verified, bounded."""
+    """Every planner and applicable peer on one problem: timed, verified, bounded.
+
+    The path-following planners (drake, toppra) run on the shortest user spline inside
+    the range (:func:`spline_runs`) unless the problem states its path.
+    """
     problem = bench_problem.problem
-    runs = planner_runs(session, problem, session.planners, repeats, verified=True)
+    own = {k: p for k, p in session.planners.items()
+           if problem.path is not None or k not in PATH_FOLLOWER_NAMES}
+    runs = planner_runs(session, problem, own, repeats, verified=True)
+    for name in session.planners:
+        if name not in own:
+            runs += spline_runs(session, problem, name, repeats)
     runs += peer_runs(session, problem, repeats)
     return ProblemRecord(bench_problem.name, bench_problem.group, problem.spec.name,
                          problem.waypoints.count, bench_problem.seed,
                          bench_problem.description, problem_lower_bound(problem), tuple(runs))
 
 
-__all__ = ["BenchSession", "peer_runs", "planner_runs", "run_problem"]
+__all__ = ["BenchSession", "peer_runs", "planner_runs", "run_problem", "spline_runs"]

@@ -12,7 +12,7 @@ anywhere; and the kinematic checks verify 10,000 samples x 6 joints within a sec
 from __future__ import annotations
 
 import statistics
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -136,10 +136,44 @@ def _verified(p: ProblemRecord, planner: str) -> bool:
     return run is not None and run.verified
 
 
+# A toppra user keeps a plan within this fraction of the velocity and acceleration limits.
+USER_KEEPS_WITHIN = 1e-3
+_KEPT_CHECKS = ("velocity", "acceleration", "acceleration_derated")
+
+
+def usable_toppra(p: ProblemRecord) -> bool:
+    """Whether toppra's plan on this problem is one a user would run: on a spline inside
+    the position range, within 0.1% of the velocity and acceleration limits."""
+    run = p.run(TOPPRA)
+    if run is None or not run.succeeded or run.verification is None:
+        return False
+    choice = run.details.get("spline_choice")
+    if not (isinstance(choice, Mapping) and choice.get("in_range")):
+        return False
+    use = run.verification.get("utilisation")
+    if not isinstance(use, Mapping):
+        return False
+    return all(float(use[c]) <= 1.0 + USER_KEEPS_WITHIN for c in _KEPT_CHECKS if c in use)
+
+
+def _against_usable_toppra(random_set: tuple[ProblemRecord, ...]) -> dict:
+    """Improved / toppra on the tasks where a usable toppra plan exists."""
+    ratios = [p.duration_ratio(IMPROVED, TOPPRA) for p in random_set if usable_toppra(p)]
+    kept = [r for r in ratios if r is not None]
+    return {"tasks_with_usable_toppra": len(kept),
+            "median_improved_over_usable_toppra": _median(kept),
+            "max_improved_over_usable_toppra": _worst(kept)}
+
+
 def _random_task_ratios(random_set: tuple[ProblemRecord, ...]) -> dict:
     kinds = [k.value for k in PLANNER_KINDS]
+    improved = [p.run(IMPROVED) for p in random_set]
     return {
         "tasks": len(random_set),
+        "near_limit_tasks": sum(p.name.startswith("near/") for p in random_set),
+        "improved_refused": sum(r is not None and not r.succeeded for r in improved),
+        "improved_verified": sum(r is not None and r.verified for r in improved),
+        **_against_usable_toppra(random_set),
         "median_duration_ratio_improved_over_toppra":
             _median([p.duration_ratio(IMPROVED, TOPPRA) for p in random_set]),
         "median_duration_ratio_improved_over_toppra_both_verified": _median(
@@ -231,14 +265,30 @@ def _optimality_targets(c: dict) -> tuple[Target, ...]:
         Target("improved duration / ruckig (jerk-limited optimum), Table 1",
                t1j["improved_duration_over_ruckig"], 1.01, "ratio",
                f"spec {t1j['spec']}"),
-        Target("median improved/toppra duration, random tasks",
-               rand["median_duration_ratio_improved_over_toppra"], 1.0, "ratio",
-               f"{rand['tasks']} tasks, both succeeded; toppra fails verification on "
-               f"{len(rand['verification_failures'][TOPPRA])}; median where both pass: "
-               + _text(rand["median_duration_ratio_improved_over_toppra_both_verified"])),
+        *_random_targets(rand),
         Target("problems where improved is slower than traditional",
                float(len(vs_trad["improved_slower"])), 0.0, "count",
                f"of {vs_trad['compared']} compared"),
+    )
+
+
+def _random_targets(rand: dict) -> tuple[Target, ...]:
+    """The random tasks' row: refusals, verification, against usable toppra plans."""
+    tasks, usable = rand["tasks"], rand["tasks_with_usable_toppra"]
+    where = (f"over the {usable} of {tasks} tasks where toppra on the shortest in-range "
+             "spline stays within 0.1% of the velocity and acceleration limits")
+    return (
+        Target("random tasks the improved CTC refuses", float(rand["improved_refused"]), 0.0,
+               "count", f"of {tasks}, {rand['near_limit_tasks']} near the range ends"),
+        Target("random tasks whose improved plan fails exact verification",
+               float(tasks - rand["improved_refused"] - rand["improved_verified"]), 0.0,
+               "count", f"{rand['improved_verified']} verified of {tasks}"),
+        Target("median improved / best in-range toppra duration, random tasks",
+               rand["median_improved_over_usable_toppra"], 1.0, "ratio", where),
+        Target("max improved / best in-range toppra duration, random tasks",
+               rand["max_improved_over_usable_toppra"], 1.02, "ratio",
+               f"{where}; median improved / lower bound over all tasks "
+               + _text(rand["median_improved_over_lower_bound"])),
     )
 
 
