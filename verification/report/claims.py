@@ -19,6 +19,7 @@ from ctc.planners.base import PlannerKind
 from verification.analysis.compare import ComparisonRow
 from verification.analysis.lower_bound import LowerBound
 from verification.checks.base import jsonable_dict
+from verification.report.equal_pace import EQUAL_DURATION, EQUAL_JERK
 from verification.report.measures import boundary_acceleration_steps_rad_s2
 from verification.report.scenarios import ScenarioRun
 from verification.report.tracking import TrackingRun
@@ -377,28 +378,43 @@ def time_axis_claim(run: ScenarioRun | None) -> Claim:
                   "average_speed_over_paper_axis_rad_s": average})
 
 
-def _tracking_pair(tracking: Sequence[TrackingRun] | None,
+# The Fig. 5 claims again at equal pace: (key suffix, improved run's label, topic note).
+Variant = tuple[str, str, str]
+EQUAL_PACE: tuple[Variant, ...] = (
+    ("equal_duration", EQUAL_DURATION, "at equal duration"),
+    ("equal_jerk", EQUAL_JERK, "at equal peak jerk"))
+
+
+def _tracking_pair(tracking: Sequence[TrackingRun] | None, variant: Variant | None = None,
                    ) -> tuple[TrackingRun | None, TrackingRun | None]:
     by_planner = {t.planner: t for t in tracking or ()}
-    return by_planner.get("improved"), by_planner.get("traditional")
+    return by_planner.get("improved" if variant is None else variant[1]), \
+        by_planner.get("traditional")
+
+
+def _variant_key(key: str, topic: str, variant: Variant | None) -> tuple[str, str]:
+    return (key, topic) if variant is None else (f"{key}_{variant[0]}",
+                                                 f"{topic}, {variant[2]}")
 
 
 def _same_controller(improved: TrackingRun, traditional: TrackingRun) -> str:
     return ("Same simulated controller for both (described in the tracking section). "
             "Absolute values depend on the controller, its gains and the disturbances, which "
-            "the paper does not give; what is compared is the ordering. The improved CTC moves "
-            f"{traditional.duration_s / improved.duration_s:.2f}x faster "
+            f"the paper does not give; what is compared is the ordering. The {improved.planner} "
+            f"moves {traditional.duration_s / improved.duration_s:.2f}x faster "
             f"({improved.duration_s:.3f} s against {traditional.duration_s:.3f} s).")
 
 
-def tracking_z_claim(tracking: Sequence[TrackingRun] | None, reason_missing: str) -> Claim:
-    """Fig. 5: lowest Z error about -1.32 mm optimised against about -2.5 mm unoptimised."""
-    topic = "End-effector Z error (Fig. 5)"
+def tracking_z_claim(tracking: Sequence[TrackingRun] | None, reason_missing: str,
+                     variant: Variant | None = None) -> Claim:
+    """Fig. 5: lowest Z error about -1.32 mm optimised against about -2.5 mm unoptimised
+    (with ``variant``: the improved CTC's equal-pace run instead of its own)."""
+    key, topic = _variant_key("ee_error_z", "End-effector Z error (Fig. 5)", variant)
     paper = (f"lowest Z error about {PAPER_Z_ERROR_OPTIMIZED_MM} mm (optimised: improved CTC) "
              f"against about {PAPER_Z_ERROR_UNOPTIMIZED_MM} mm (unoptimised: traditional)")
-    improved, traditional = _tracking_pair(tracking)
+    improved, traditional = _tracking_pair(tracking, variant)
     if improved is None or traditional is None:
-        return _missing("ee_error_z", topic, paper, reason_missing)
+        return _missing(key, topic, paper, reason_missing)
     i_min, t_min = float(improved.min_error_mm[2]), float(traditional.min_error_mm[2])
     i_z, t_z = float(improved.peak_abs_error_mm[2]), float(traditional.peak_abs_error_mm[2])
     holds = abs(i_min) < abs(t_min)
@@ -407,29 +423,33 @@ def tracking_z_claim(tracking: Sequence[TrackingRun] | None, reason_missing: str
     why = (f"Ours: the improved CTC's lowest Z error is {ratio} the traditional's (paper: "
            f"{paper_ratio:.2f}x); peak |Z error| improved {i_z:.3f}, traditional {t_z:.3f} mm. "
            + _same_controller(improved, traditional))
-    return Claim("ee_error_z", topic, paper,
-                 f"table1 in closed loop: lowest Z error improved {i_min:.3f} mm, traditional "
-                 f"{t_min:.3f} mm", Verdict.HOLDS if holds else Verdict.DOES_NOT_HOLD, why,
+    return Claim(key, topic, paper,
+                 f"table1 in closed loop: lowest Z error {improved.planner} {i_min:.3f} mm, "
+                 f"traditional {t_min:.3f} mm",
+                 Verdict.HOLDS if holds else Verdict.DOES_NOT_HOLD, why,
                  {"improved_min_z_mm": i_min, "traditional_min_z_mm": t_min,
                   "improved_peak_abs_z_mm": i_z, "traditional_peak_abs_z_mm": t_z})
 
 
-def tracking_axes_claim(tracking: Sequence[TrackingRun] | None, reason_missing: str) -> Claim:
-    """Fig. 5: the optimised arm's error fluctuates less on every axis."""
-    topic = "End-effector error on every axis (Fig. 5)"
+def tracking_axes_claim(tracking: Sequence[TrackingRun] | None, reason_missing: str,
+                        variant: Variant | None = None) -> Claim:
+    """Fig. 5: the optimised arm's error fluctuates less on every axis (``variant``: at
+    equal pace)."""
+    key, topic = _variant_key("ee_error_axes", "End-effector error on every axis (Fig. 5)",
+                              variant)
     paper = ("the optimised arm shows significantly reduced error fluctuations across all "
              "axes (X, Y and Z)")
-    improved, traditional = _tracking_pair(tracking)
+    improved, traditional = _tracking_pair(tracking, variant)
     if improved is None or traditional is None:
-        return _missing("ee_error_axes", topic, paper, reason_missing)
+        return _missing(key, topic, paper, reason_missing)
     i_range = improved.max_error_mm - improved.min_error_mm
     t_range = traditional.max_error_mm - traditional.min_error_mm
     smaller = i_range <= t_range
     why = (f"Fluctuation read as the range (max − min) of each axis' error. Peak 3D error: "
            f"improved {improved.peak_error_norm_mm:.3f}, traditional "
            f"{traditional.peak_error_norm_mm:.3f} mm. " + _same_controller(improved, traditional))
-    return Claim("ee_error_axes", topic, paper,
-                 f"range of the X/Y/Z error: improved {_mm3(i_range)}, traditional "
+    return Claim(key, topic, paper,
+                 f"range of the X/Y/Z error: {improved.planner} {_mm3(i_range)}, traditional "
                  f"{_mm3(t_range)} mm (smaller on {int(np.sum(smaller))} of 3 axes)",
                  Verdict.HOLDS if bool(np.all(smaller)) else Verdict.DOES_NOT_HOLD, why,
                  {"improved_range_mm": i_range, "traditional_range_mm": t_range,
@@ -452,6 +472,8 @@ def check_claims(runs: Mapping[BuiltinSpec, ScenarioRun],
         peak_acceleration_claim(table2),
         tracking_z_claim(tracking, tracking_missing_reason),
         tracking_axes_claim(tracking, tracking_missing_reason),
+        *(claim(tracking, tracking_missing_reason, variant) for variant in EQUAL_PACE
+          for claim in (tracking_z_claim, tracking_axes_claim)),
         impact_jumps_claim(table2),
         impact_jerk_claim(table2),
         time_optimality_claim(runs),

@@ -32,6 +32,7 @@ from verification.report.content import (
     RunInfo,
     animation_file_name,
 )
+from verification.report.equal_pace import EqualPace, with_equal_pace_runs
 from verification.report.html import render_index
 from verification.report.junit_xml import render_junit
 from verification.report.progress import Progress
@@ -108,8 +109,10 @@ def build_report(settings: ReportSettings, progress: Progress | None = None) -> 
     progress.line(f"ctc report: {len(settings.scenarios)} scenario(s) x "
                   f"{len(ALL_PLANNERS)} planners -> {settings.out_dir}")
     runs = tuple(run_scenario(s, progress, repeat=settings.repeat) for s in settings.scenarios)
-    simulation = _simulation(settings, progress)
     by_scenario = {run.scenario: run for run in runs}
+    simulation = with_equal_pace_runs(_simulation(settings, progress),
+                                      EqualPace.of(by_scenario.get(BuiltinSpec.TABLE2)),
+                                      progress)
     claims = check_claims(by_scenario, simulation.runs_for("table1") if simulation.available
                           else None, simulation.reason or "the tracking simulation gave no "
                           "traditional and improved runs of table1")

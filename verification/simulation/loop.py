@@ -98,9 +98,11 @@ class ClosedLoopSimulation:
     """One scenario, one planner, one seed: build, run, measure."""
 
     def __init__(self, config: SimulationConfig, planner: Planner | None = None,
-                 online_config: OnlineConfig | None = None) -> None:
+                 online_config: OnlineConfig | None = None,
+                 offline_planner: Planner | None = None) -> None:
         self.config = config
-        self.offline_planner = make_planner(config.planner)
+        # the planner of the motion installed at the start (default: config.planner's)
+        self.offline_planner = offline_planner or make_planner(config.planner)
         self.planner = planner or replan_planner(config.planner)
         self.online_config = online_config or OnlineConfig(period_s=config.period_s,
                                                            replan_mode=config.replan_mode,

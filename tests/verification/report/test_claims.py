@@ -20,6 +20,7 @@ from verification.report.claims import (
     tracking_axes_claim,
     tracking_z_claim,
 )
+from verification.report.equal_pace import EQUAL_DURATION, EQUAL_JERK
 from verification.report.scenarios import ScenarioRun
 
 
@@ -90,3 +91,22 @@ def test_tracking_claims_follow_the_ordering():
     assert claim.figures["improved_min_z_mm"] == pytest.approx(-1.0, abs=1e-4)  # sin(2t) = 1
     missing = tracking_z_claim(better[:1], "no traditional run")
     assert missing.verdict is Verdict.NOT_COMPARABLE and missing.why == "no traditional run"
+
+
+def test_equal_pace_claims_use_the_equal_pace_runs_and_say_so():
+    """The Fig. 5 claims at equal duration and equal peak jerk read the improved CTC's
+    equal-pace runs (not its own-pace run), under their own keys, either verdict."""
+    tracking = [synthetic_tracking("improved", 1.0, 1.0),
+                synthetic_tracking("traditional", 2.0, 1.6),
+                synthetic_tracking(EQUAL_DURATION, 2.5, 1.6),
+                synthetic_tracking(EQUAL_JERK, 1.5, 1.2)]
+    by_key = {c.key: c for c in check_claims({}, tracking)}
+    assert by_key["ee_error_z"].verdict is Verdict.HOLDS
+    assert by_key["ee_error_z_equal_duration"].verdict is Verdict.DOES_NOT_HOLD
+    assert by_key["ee_error_axes_equal_duration"].verdict is Verdict.DOES_NOT_HOLD
+    assert by_key["ee_error_z_equal_jerk"].verdict is Verdict.HOLDS
+    assert "equal duration" in by_key["ee_error_z_equal_duration"].topic
+    assert EQUAL_DURATION in by_key["ee_error_z_equal_duration"].measured
+    missing = check_claims({}, tracking[:2], "no equal-pace runs")
+    assert {c.key: c for c in missing}["ee_error_z_equal_jerk"].verdict \
+        is Verdict.NOT_COMPARABLE
