@@ -16,6 +16,11 @@ TRADITIONAL = PlannerKind.TRADITIONAL.value
 RUCKIG = "ruckig"
 TOPPRA_NATIVE_GRID_POINTS = 100
 TOPPRA_NATIVE = f"toppra-native-{TOPPRA_NATIVE_GRID_POINTS}"
+# toppra as a user runs it for rest-to-rest motion through waypoints: 1,000 grid intervals
+# on the shortest user spline inside the range; it chooses the spline every path-following
+# row runs on.
+TOPPRA_USER_GRID_INTERVALS = 1000
+TOPPRA_USER = f"toppra-user-{TOPPRA_USER_GRID_INTERVALS}"
 MIN_WAYPOINT_COUNT = 2
 MIN_GRID_INTERVALS = 10
 
@@ -81,6 +86,8 @@ __all__ = [
     "TOPPRA",
     "TOPPRA_NATIVE",
     "TOPPRA_NATIVE_GRID_POINTS",
+    "TOPPRA_USER",
+    "TOPPRA_USER_GRID_INTERVALS",
     "TRADITIONAL",
     "BenchConfig",
 ]

@@ -15,6 +15,7 @@ from ctc.core.samples import TrajectorySamples
 from ctc.core.trajectory import JointTrajectory
 from ctc.planners.base import Planner, PlannerKind, PlanResult
 from ctc.planners.baselines.spline_choice import fastest_in_range, user_spline_candidates
+from ctc.planners.baselines.toppra import ToppraConfig
 from ctc.planners.registry import make_planner
 from ur5e.errors import ToolkitError
 from verification.analysis.lower_bound import problem_lower_bound
@@ -23,6 +24,8 @@ from verification.bench.config import (
     RUCKIG,
     TOPPRA_NATIVE,
     TOPPRA_NATIVE_GRID_POINTS,
+    TOPPRA_USER,
+    TOPPRA_USER_GRID_INTERVALS,
     BenchConfig,
 )
 from verification.bench.peers import (
@@ -48,6 +51,8 @@ class BenchSession:
     def __init__(self, config: BenchConfig, progress: Callable[[str], None] | None) -> None:
         self.config = config
         self.planners = {k.value: make_planner(k) for k in PLANNER_KINDS}
+        self.toppra_user = make_planner(
+            PlannerKind.TOPPRA, ToppraConfig(grid_intervals=TOPPRA_USER_GRID_INTERVALS))
         self._models: dict[float, object] = {}
         self._progress = progress
         self._start = time.perf_counter()
@@ -142,23 +147,24 @@ def _planned_duration(outcome: tuple[PlanResult | None, str, str | None]) -> flo
     return None if outcome[0] is None else outcome[0].trajectory.duration_s
 
 
-def spline_runs(session: BenchSession, problem: PlanningProblem, name: str, repeats: int
-                ) -> list[PlannerRun]:
-    """A path-following planner on the shortest user spline inside the range (each
-    in-range spline planned once untimed to choose; the chosen one timed and verified).
-
-    The run's details say which spline, whether it stays inside, and every spline's
-    duration; with none inside, the shortest of all is run and said so.
-    """
-    planner = session.planners[name]
+def user_spline_choice(session: BenchSession, problem: PlanningProblem
+                       ) -> tuple[PlanningProblem, PlannerRun, dict[str, object]]:
+    """The shortest user spline inside the range, chosen by toppra as a user runs it
+    (:data:`TOPPRA_USER`: each in-range spline planned once): the problem on that spline,
+    toppra's verified run on it (untimed) and what the choice says (which spline, inside
+    or not, every spline's duration; with none inside, the shortest of all, said so)."""
+    planner = session.toppra_user
     choice = fastest_in_range(user_spline_candidates(problem),
                               lambda c: attempt(planner, c.problem), _planned_duration)
-    runs = planner_runs(session, choice.candidate.problem, {name: planner}, repeats,
-                        verified=True)
-    return [dataclasses.replace(run, details={
-        **run.details, "spline_choice": {**choice.summary(_planned_duration),
-                                         "description": choice.describe()}})
-        for run in runs]
+    said = {**choice.summary(_planned_duration), "description": choice.describe()}
+    result, status, error = choice.outcome
+    if result is None:
+        return choice.candidate.problem, PlannerRun(TOPPRA_USER, status, error=error,
+                                                    details={"spline_choice": said}), said
+    run = PlannerRun(TOPPRA_USER, status, result.trajectory.duration_s, None,
+                     session.verdict(result.trajectory, problem), None,
+                     {"spline_choice": said, "grid_intervals": TOPPRA_USER_GRID_INTERVALS})
+    return choice.candidate.problem, run, said
 
 
 def run_problem(session: BenchSession, bench_problem: BenchProblem, repeats: int
@@ -166,19 +172,23 @@ def run_problem(session: BenchSession, bench_problem: BenchProblem, repeats: int
     """Every planner and applicable peer on one problem: timed, verified, bounded.
 
     The path-following planners (drake, toppra) run on the shortest user spline inside
-    the range (:func:`spline_runs`) unless the problem states its path.
+    the range (:func:`user_spline_choice`) unless the problem states its path.
     """
     problem = bench_problem.problem
     own = {k: p for k, p in session.planners.items()
            if problem.path is not None or k not in PATH_FOLLOWER_NAMES}
     runs = planner_runs(session, problem, own, repeats, verified=True)
-    for name in session.planners:
-        if name not in own:
-            runs += spline_runs(session, problem, name, repeats)
+    if len(own) < len(session.planners):
+        on_spline, user_run, said = user_spline_choice(session, problem)
+        followers = {k: p for k, p in session.planners.items() if k not in own}
+        runs += [dataclasses.replace(run, details={**run.details, "spline_choice": said})
+                 for run in planner_runs(session, on_spline, followers, repeats,
+                                         verified=True)]
+        runs.append(user_run)
     runs += peer_runs(session, problem, repeats)
     return ProblemRecord(bench_problem.name, bench_problem.group, problem.spec.name,
                          problem.waypoints.count, bench_problem.seed,
                          bench_problem.description, problem_lower_bound(problem), tuple(runs))
 
 
-__all__ = ["BenchSession", "peer_runs", "planner_runs", "run_problem", "spline_runs"]
+__all__ = ["BenchSession", "peer_runs", "planner_runs", "run_problem", "user_spline_choice"]

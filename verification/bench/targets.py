@@ -22,6 +22,7 @@ from verification.bench.config import (
     RUCKIG,
     TOPPRA,
     TOPPRA_NATIVE,
+    TOPPRA_USER,
     TRADITIONAL,
 )
 from verification.bench.problems import ProblemGroup
@@ -142,9 +143,10 @@ _KEPT_CHECKS = ("velocity", "acceleration", "acceleration_derated")
 
 
 def usable_toppra(p: ProblemRecord) -> bool:
-    """Whether toppra's plan on this problem is one a user would run: on a spline inside
-    the position range, within 0.1% of the velocity and acceleration limits."""
-    run = p.run(TOPPRA)
+    """Whether toppra's plan as a user runs it (1,000 intervals, shortest in-range user
+    spline) is one a user would keep: on a spline inside the position range, within 0.1%
+    of the velocity and acceleration limits."""
+    run = p.run(TOPPRA_USER)
     if run is None or not run.succeeded or run.verification is None:
         return False
     choice = run.details.get("spline_choice")
@@ -158,7 +160,7 @@ def usable_toppra(p: ProblemRecord) -> bool:
 
 def _against_usable_toppra(random_set: tuple[ProblemRecord, ...]) -> dict:
     """Improved / toppra on the tasks where a usable toppra plan exists."""
-    ratios = [p.duration_ratio(IMPROVED, TOPPRA) for p in random_set if usable_toppra(p)]
+    ratios = [p.duration_ratio(IMPROVED, TOPPRA_USER) for p in random_set if usable_toppra(p)]
     kept = [r for r in ratios if r is not None]
     return {"tasks_with_usable_toppra": len(kept),
             "median_improved_over_usable_toppra": _median(kept),
@@ -275,8 +277,8 @@ def _optimality_targets(c: dict) -> tuple[Target, ...]:
 def _random_targets(rand: dict) -> tuple[Target, ...]:
     """The random tasks' row: refusals, verification, against usable toppra plans."""
     tasks, usable = rand["tasks"], rand["tasks_with_usable_toppra"]
-    where = (f"over the {usable} of {tasks} tasks where toppra on the shortest in-range "
-             "spline stays within 0.1% of the velocity and acceleration limits")
+    where = (f"over the {usable} of {tasks} tasks where {TOPPRA_USER} (the shortest "
+             "in-range user spline) stays within 0.1% of the velocity and acceleration limits")
     return (
         Target("random tasks the improved CTC refuses", float(rand["improved_refused"]), 0.0,
                "count", f"of {tasks}, {rand['near_limit_tasks']} near the range ends"),

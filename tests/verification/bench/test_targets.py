@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from verification.analysis.lower_bound import LowerBound
+from verification.bench.config import TOPPRA_USER
 from verification.bench.problems import ProblemGroup
 from verification.bench.records import PlannerRun, ProblemRecord
 from verification.bench.targets import _random_task_ratios, usable_toppra
@@ -17,7 +18,7 @@ def _record(name: str, improved_s: float | None, toppra_s: float, in_range: bool
     improved = (PlannerRun("improved", "infeasible", error="refused") if improved_s is None
                 else PlannerRun("improved", "success", improved_s,
                                 verification={"passed": True, "utilisation": {}}))
-    toppra = PlannerRun("toppra", "success", toppra_s,
+    toppra = PlannerRun(TOPPRA_USER, "success", toppra_s,
                         verification={"passed": False, "utilisation": {
                             "velocity": toppra_velocity, "acceleration": 1.0000001}},
                         details={"spline_choice": {"in_range": in_range}})
