@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from verification.bench.config import PLANNER_KINDS, RUCKIG, TOPPRA_NATIVE
+from verification.bench.config import PLANNER_KINDS, RUCKIG, TOPPRA_NATIVE, TOPPRA_USER
 from verification.bench.problems import ProblemGroup
 from verification.bench.records import PlannerRun, ProblemRecord
 from verification.bench.run import BenchResult
@@ -181,8 +181,9 @@ def format_report(result: BenchResult) -> str:
         ["Table 1: planning time (after one warm-up, interleaved), duration, its ratio to "
          "the kinematic lower bound and to the best verified plan"],
         *(problem_block(p) for p in result.group(ProblemGroup.TABLE1)),
-        compact_table(f"random tasks ({cell_help})", result.group(ProblemGroup.RANDOM),
-                      PLANNERS),
+        compact_table(f"random tasks ({cell_help}; drake, toppra and {TOPPRA_USER} on the "
+                      "shortest in-range user spline)", result.group(ProblemGroup.RANDOM),
+                      (*PLANNERS, TOPPRA_USER)),
         compact_table(f"single rest-to-rest moves under table2 ({cell_help})",
                       result.group(ProblemGroup.SINGLE_MOVE), (*PLANNERS, RUCKIG)),
         scaling_table("scaling in waypoints (random walk, table2, default configs): median "
