@@ -308,8 +308,9 @@ def planner_bars_figure(scenario: str, rows: Sequence[ComparisonRow],
         ax.grid(True, axis="x", alpha=0.3)
     fig.suptitle(f"{scenario}: duration and solve time across planners", fontsize=11)
     caption = ("Each planner on Table 1; [own] the CTC planners' own paths, [spline] the "
-               "baselines on the spline through the waypoints, [improved] the baselines on "
-               "the improved CTC's path. Hatched: the trajectory fails verification."
+               "baselines on the shortest user cubic spline (clamped or not-a-knot, uniform "
+               "or chord-length knots) that stays inside the position range, [improved] the "
+               "baselines on the improved CTC's path. Hatched: the trajectory fails verification."
                + ("" if bound is None else
                   f" Dashed: no trajectory from rest to rest through these waypoints can be "
                   f"shorter than {bound.duration_s:.6f} s under these velocity and "

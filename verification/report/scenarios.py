@@ -48,7 +48,7 @@ class PlannerCrash:
 def _path_name(planner: Planner, problem: PlanningProblem) -> str:
     if problem.path is not None:
         return "a stated path"
-    return "the spline through the waypoints" if planner.kind in (
+    return "a user spline through the waypoints" if planner.kind in (
         PlannerKind.DRAKE, PlannerKind.TOPPRA) else "its own path"
 
 
