@@ -82,6 +82,16 @@ def overview_table(runs: Sequence[ScenarioRun],
     return Table(header, tuple(rows), tuple(status))
 
 
+def row_label(row: ComparisonRow) -> str:
+    """The row's label, with the user spline a baseline ran on (and when it leaves the
+    position range, that it does)."""
+    choice = row.details.get("spline_choice")
+    if not isinstance(choice, Mapping):
+        return row.label
+    outside = "" if choice.get("in_range") else ", none in range"
+    return f"{row.label} {choice.get('spline')}{outside}"
+
+
 def comparison_table(run: ScenarioRun) -> Table:
     """Every row of one scenario's comparison, as ``ctc compare`` prints it, plus the
     jerk-matched improved CTC."""
@@ -96,7 +106,7 @@ def comparison_table(run: ScenarioRun) -> Table:
     rows, status = [], []
     for r in rows_in:
         rows.append((
-            r.label, fmt(r.duration_s, ".6f"), fmt(r.ratio_to_best, ".6f"),
+            row_label(r), fmt(r.duration_s, ".6f"), fmt(r.ratio_to_best, ".6f"),
             fmt(None if r.solve_time_s is None else 1e3 * r.solve_time_s, ".1f"),
             *[fmt(r.utilisation.get(c), ".6f") for c in present],
             fmt(r.peak_jerk_rad_s3, ".4g"), fmt(r.max_acceleration_jump_rad_s2, ".4g"),
