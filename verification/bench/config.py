@@ -16,6 +16,11 @@ TRADITIONAL = PlannerKind.TRADITIONAL.value
 RUCKIG = "ruckig"
 TOPPRA_NATIVE_GRID_POINTS = 100
 TOPPRA_NATIVE = f"toppra-native-{TOPPRA_NATIVE_GRID_POINTS}"
+# toppra as a user runs it for rest-to-rest motion through waypoints: 1,000 grid intervals
+# on the shortest user spline inside the range; it chooses the spline every path-following
+# row runs on.
+TOPPRA_USER_GRID_INTERVALS = 1000
+TOPPRA_USER = f"toppra-user-{TOPPRA_USER_GRID_INTERVALS}"
 MIN_WAYPOINT_COUNT = 2
 MIN_GRID_INTERVALS = 10
 
@@ -25,16 +30,18 @@ class BenchConfig:
     """How much to measure; ``label`` names the preset (``full`` or ``quick``).
 
     ``*_repeats`` are timed calls after one warm-up; ``random_tasks`` and ``single_moves``
-    are counts of fixed-seed problems; the sweeps' sizes are waypoint counts and grid
-    intervals; ``verify_samples`` x 6 joints and ``verify_segments`` size the verification
-    speed cases; ``campaign_tasks`` the campaign rows' size (none in ``quick``: spawning
-    workers and Ray take longer than the rest of a quick run).
+    are counts of fixed-seed problems (half the random tasks near the range ends; one
+    timed call each by default, as 200 tasks give the medians); the sweeps' sizes are
+    waypoint counts and grid intervals; ``verify_samples`` x 6 joints and
+    ``verify_segments`` size the verification speed cases; ``campaign_tasks`` the campaign
+    rows' size (none in ``quick``: spawning workers and Ray take longer than the rest of a
+    quick run).
     """
 
     label: str = "full"
     table1_repeats: int = 100
-    random_tasks: int = 20
-    random_repeats: int = 5
+    random_tasks: int = 200
+    random_repeats: int = 1
     single_moves: int = 10
     single_repeats: int = 10
     ruckig_repeats: int = 1000
@@ -65,7 +72,7 @@ class BenchConfig:
     def quick(cls) -> BenchConfig:
         """A short run (well under a minute on an idle 2-core machine): few repeats and
         problems, small sweeps. Its p99 is the largest of a few calls."""
-        return cls(label="quick", table1_repeats=3, random_tasks=1, random_repeats=1,
+        return cls(label="quick", table1_repeats=3, random_tasks=4, random_repeats=1,
                    single_moves=1, single_repeats=1, ruckig_repeats=100,
                    waypoint_counts=(2, 4, 8), grid_intervals=(50, 100, 200),
                    scaling_repeats=1, verify_samples=10_000, verify_segments=1_000,
@@ -85,6 +92,8 @@ __all__ = [
     "TOPPRA",
     "TOPPRA_NATIVE",
     "TOPPRA_NATIVE_GRID_POINTS",
+    "TOPPRA_USER",
+    "TOPPRA_USER_GRID_INTERVALS",
     "TRADITIONAL",
     "BenchConfig",
 ]
