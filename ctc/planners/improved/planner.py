@@ -39,7 +39,11 @@ from ctc.planners.improved.config import ImprovedCtcConfig
 from ctc.planners.improved.grid_retiming import GridRetimer
 from ctc.planners.improved.piece import plan_piece
 from ctc.planners.improved.reference import ReferenceTask
-from ctc.planners.improved.search import reference_pieces, search_reference
+from ctc.planners.improved.search import (
+    reference_pieces,
+    search_reference,
+    straight_candidate,
+)
 from ur5e.model import ModelCache, UR5eModel
 
 Piece = tuple[JointPath, dict[str, float]]
@@ -90,7 +94,17 @@ class ImprovedCtcPlanner(Planner):
                          retimer: GridRetimer,
                          ) -> tuple[list[Piece], dict[str, object], list[str]]:
         """The searched reference's stop-free pieces, the search's figures, and a note
-        when the reference stops at a reversal."""
+        when the reference stops at a reversal.
+
+        With a jerk limit, waypoints in order on one straight line between rests take the
+        straight line itself: its closed-form jerk-limited law is the line's optimum, which
+        the search's jerk-free coarse retiming could not rank.
+        """
+        straight = straight_candidate(task) if spec.jerk_max_rad_s3 is not None else None
+        if straight is not None:
+            return reference_pieces(task, straight), {
+                "path": f"reference ({straight.label})",
+                "segment_durations_s": straight.durations_s.tolist()}, []
         search = search_reference(task, spec, self.config, retimer)
         pieces = reference_pieces(task, search.chosen)
         figures: dict[str, object] = {

@@ -14,6 +14,7 @@ from ctc.core.path import ArcLength, JointPath
 from ctc.core.spec import ConstraintSpec
 from ctc.planners.improved.grid_retiming import GridRetimer, SpeedCap
 from ctc.planners.improved.jerk import jerk_window
+from ctc.planners.improved.straight import straight_jerk_law
 from ctc.topp.retiming import PathRows, TimeOptimalLaw
 from ctc.topp.smoothing import PolynomialTimeLaw, box_filtered, time_law_from_grid
 from ur5e.model import UR5eModel
@@ -41,7 +42,16 @@ class Retimed:
 
 def retime_path(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
                 spec: ConstraintSpec, model: UR5eModel | None) -> Retimed:
-    """Time-optimal law along ``path`` in arc length, made smooth (and jerk-limited)."""
+    """Time-optimal law along ``path`` in arc length, made smooth (and jerk-limited).
+
+    With a jerk limit, a straight path between rests gets the closed-form jerk-limited
+    optimum (:mod:`ctc.planners.improved.straight`) instead of an averaging window.
+    """
+    if spec.jerk_max_rad_s3 is not None and all(v == 0.0 for v in boundary.values()):
+        straight = _straight_retimed(retimer, path, boundary, spec, model,
+                                     spec.jerk_max_rad_s3)
+        if straight is not None:
+            return straight
     window = retimer.config.smoothing_window_s
     caps: tuple[SpeedCap, ...] = ()
     curvature_cap: tuple[np.ndarray, np.ndarray] | None = None
@@ -56,3 +66,17 @@ def retime_path(retimer: GridRetimer, path: JointPath, boundary: dict[str, float
     law = box_filtered(time_law_from_grid(grid), window, prepared.start.acceleration,
                        prepared.end.acceleration)
     return Retimed(prepared.arc, law, prepared.rows, grid, window, len(caps))
+
+
+def _straight_retimed(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
+                      spec: ConstraintSpec, model: UR5eModel | None,
+                      jerk_max_rad_s3: np.ndarray) -> Retimed | None:
+    """The straight path's exact jerk-limited law under ``jerk_max_rad_s3`` (n,)
+    [rad/s^3] (None when the path is not straight)."""
+    prepared = retimer.prepare(path, boundary, spec, model, 0.0)
+    law = straight_jerk_law(prepared, spec, jerk_max_rad_s3)
+    if law is None:
+        return None
+    # The grid solution stays the record of the raw (jerk-free) optimum and tells the torque
+    # scale where the torque runs close to its limit.
+    return Retimed(prepared.arc, law, prepared.rows, retimer.solve(prepared), 0.0, 0)

@@ -33,7 +33,10 @@ from ctc.planners.improved.reference import (
     split_at_stops,
 )
 
+from ctc.planners.improved.straight import straight_reference
+
 Objective = Callable[[np.ndarray], np.ndarray]
+STRAIGHT_LABEL = "straight line"
 
 
 @dataclass(frozen=True)
@@ -186,6 +189,19 @@ def reference_pieces(task: ReferenceTask, candidate: ReferenceCandidate
     return [reference_path(sub, durations, velocities)
             for sub, durations, velocities in split_at_stops(
                 task, candidate.durations_s, candidate.interior_velocities_rad_s)]
+
+
+def straight_candidate(task: ReferenceTask) -> ReferenceCandidate | None:
+    """The straight-line reference between rests through waypoints in order on one line
+    (:func:`straight_reference`); None when the task moves at an end or they are not."""
+    at_rest = not any(np.any(x) for x in (
+        task.start_velocity_rad_s, task.end_velocity_rad_s, task.start_acceleration_rad_s2,
+        task.end_acceleration_rad_s2))
+    straight = straight_reference(task.waypoints_rad) if at_rest else None
+    if straight is None:
+        return None
+    nan = float("nan")
+    return ReferenceCandidate(STRAIGHT_LABEL, straight[0], straight[1], nan, nan)
 
 
 def _spline_seed(task: ReferenceTask, durations0: np.ndarray, vmax: np.ndarray) -> np.ndarray:
