@@ -1,0 +1,96 @@
+"""Straight joint-space lines with a jerk limit: the improved CTC against ruckig's optimum."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ctc.core.problem import PlanningProblem
+from ctc.core.spec import ConstraintSpec, builtin_spec
+from ctc.core.waypoints import TABLE1, Waypoints
+from ctc.planners.improved.planner import ImprovedCtcPlanner
+from ctc.planners.improved.straight import chord_fractions, straight_reference
+from verification.suite import verify
+
+JERK_LIMITS_RAD_S3 = (1.0, 5.0, 20.0, 200.0, 2000.0)
+
+
+@pytest.fixture(scope="module")
+def planner() -> ImprovedCtcPlanner:
+    return ImprovedCtcPlanner()
+
+
+def ruckig_phase_synchronised_s(q: np.ndarray, spec: ConstraintSpec) -> float:
+    """ruckig's phase-synchronised rest-to-rest duration first -> last waypoint of q."""
+    ruckig = pytest.importorskip("ruckig")
+    n = q.shape[1]
+    inp = ruckig.InputParameter(n)
+    inp.current_position, inp.target_position = q[0].tolist(), q[-1].tolist()
+    inp.max_velocity = spec.velocity_max_rad_s.tolist()
+    inp.max_acceleration = spec.acceleration_max_rad_s2.tolist()
+    inp.max_jerk = spec.jerk_max_rad_s3.tolist()
+    inp.synchronization = ruckig.Synchronization.Phase
+    trajectory = ruckig.Trajectory(n)
+    ruckig.Ruckig(n).calculate(inp, trajectory)
+    return float(trajectory.duration)
+
+
+def random_move(seed: int, spec: ConstraintSpec) -> Waypoints:
+    """Two random configurations inside the middle 80% of the spec's range."""
+    rng = np.random.default_rng(seed)
+    lo, hi = spec.position_min_rad, spec.position_max_rad
+    return Waypoints(lo + (hi - lo) * rng.uniform(0.1, 0.9, (2, lo.size)), name=f"move{seed}")
+
+
+def _check_against_ruckig(planner: ImprovedCtcPlanner, waypoints: Waypoints,
+                          jerk: float) -> None:
+    spec = builtin_spec("table2").with_overrides(jerk_max_rad_s3=jerk)
+    result = planner.plan(PlanningProblem(waypoints, spec))
+    optimum = ruckig_phase_synchronised_s(waypoints.positions_rad, spec)
+    duration = result.trajectory.duration_s
+    assert optimum * (1 - 1e-9) <= duration <= 1.01 * optimum, (waypoints.name, jerk)
+    report = verify(result.trajectory, spec, waypoints=waypoints, require_rest=True)
+    assert report.passed, report.violations
+    assert result.details["path"] == "reference (straight line)"
+
+
+@pytest.mark.parametrize("jerk", JERK_LIMITS_RAD_S3)
+def test_table1_within_one_percent_of_ruckig_at_every_jerk_limit(planner, jerk):
+    """Table 1 (collinear waypoints): within 1% of ruckig's phase-synchronised optimum,
+    never below it, and exactly verified (every waypoint passed, every limit kept)."""
+    _check_against_ruckig(planner, TABLE1, jerk)
+
+
+@pytest.mark.parametrize("seed,jerk", [(1, 1.0), (2, 2000.0)])
+def test_random_single_move_within_one_percent_of_ruckig(planner, seed, jerk):
+    """A seeded random move at the lowest and the highest jerk limit, against ruckig."""
+    _check_against_ruckig(planner, random_move(seed, builtin_spec("table2")), jerk)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("jerk", JERK_LIMITS_RAD_S3)
+def test_ten_random_single_moves_within_one_percent_of_ruckig(planner, jerk):
+    """Ten seeded random moves at each jerk limit, against ruckig."""
+    for seed in range(100, 110):
+        _check_against_ruckig(planner, random_move(seed, builtin_spec("table2")), jerk)
+
+
+def test_derated_straight_line_keeps_eq9_and_is_not_faster_than_ruckig(planner):
+    """Under Eq. 9 (table2-derated) the profile takes the derated limit at its peak speed:
+    the plan passes exact verification and takes at least ruckig's underated optimum."""
+    spec = builtin_spec("table2-derated").with_overrides(jerk_max_rad_s3=20.0)
+    result = planner.plan(PlanningProblem(TABLE1, spec))
+    report = verify(result.trajectory, spec, waypoints=TABLE1, require_rest=True)
+    assert report.passed, report.violations
+    assert result.trajectory.duration_s >= ruckig_phase_synchronised_s(
+        TABLE1.positions_rad, spec)
+
+
+def test_straight_reference_only_for_ordered_collinear_waypoints():
+    """Waypoints off the line by more than the tolerance, or out of order, get none."""
+    q = np.array([[0.0, 0.0], [0.5, 0.5], [1.0, 1.0]])
+    durations, interior = straight_reference(q)
+    np.testing.assert_allclose(durations, [np.sqrt(0.5)] * 2)
+    np.testing.assert_allclose(interior, [[np.sqrt(0.5)] * 2])
+    assert chord_fractions(q + np.array([[0, 0], [0, 1e-3], [0, 0]])) is None
+    assert chord_fractions(q[[0, 2, 1]]) is None
