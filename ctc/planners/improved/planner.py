@@ -77,7 +77,7 @@ class ImprovedCtcPlanner(Planner):
             task = ReferenceTask(q, problem.start_velocity_rad_s, problem.end_velocity_rad_s,
                                  problem.start_acceleration_rad_s2,
                                  problem.end_acceleration_rad_s2)
-            pieces, found, reversals = self._searched_pieces(task, spec, retimer)
+            pieces, found, reversals = self._searched_pieces(task, spec, retimer, model)
             notes += reversals
         parts = [plan_piece(retimer, path, boundary, spec, model) for path, boundary in pieces]
         details: dict[str, object] = {"grid_intervals": self.config.grid_intervals, **found}
@@ -91,7 +91,7 @@ class ImprovedCtcPlanner(Planner):
                           path)
 
     def _searched_pieces(self, task: ReferenceTask, spec: ConstraintSpec,
-                         retimer: GridRetimer,
+                         retimer: GridRetimer, model: UR5eModel | None,
                          ) -> tuple[list[Piece], dict[str, object], list[str]]:
         """The searched reference's stop-free pieces, the search's figures, and a note
         when the reference stops at a reversal.
@@ -105,10 +105,11 @@ class ImprovedCtcPlanner(Planner):
             return reference_pieces(task, straight), {
                 "path": f"reference ({straight.label})",
                 "segment_durations_s": straight.durations_s.tolist()}, []
-        search = search_reference(task, spec, self.config, retimer)
+        search = search_reference(task, spec, self.config, retimer, model)
         pieces = reference_pieces(task, search.chosen)
         figures: dict[str, object] = {
-            "path": f"reference ({search.chosen.label})",
+            "path": (search.chosen.label if search.chosen.path is not None
+                     else f"reference ({search.chosen.label})"),
             "reference_candidates": {
                 c.label: {"critical_duration_s": c.critical_duration_s,
                           "coarse_retimed_s": c.retimed_duration_s}

@@ -4,16 +4,19 @@ The swarm searches the segment durations (as log-factors of the classical heuris
 [-1, 1]) and the interior waypoint velocities (within the velocity limits) of a C2 quintic
 reference, minimising its critical duration under the dynamic critical function (or the
 path-time estimate, :class:`ReferenceObjective`). It is seeded with the classical heuristic
-and with a cubic spline through the waypoints. The critical duration of a reference is
-only a proxy for how fast its path can be traversed, so the swarm's best and its seeds are
-then compared on what counts, a coarse time-optimal retiming of their paths, and the
-fastest is chosen.
+and with the cubic splines a toppra user would plan on (:mod:`ctc.planners.improved.
+candidates`). The critical duration of a reference is only a proxy for how fast its path
+can be traversed, so the swarm's best, its seeds, the splines' own paths and (for
+waypoints on one line) the straight line are then compared on what counts: the
+time-optimal retiming of each path under every limit of the spec (velocity, Eq. 9 derated
+acceleration, torque with the arm model, position range) on the coarse selection grid.
+The fastest wins, and the plan names it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -21,6 +24,7 @@ from ctc.core.path import JointPath, spline_path
 from ctc.core.spec import ConstraintSpec
 from ctc.errors import PlanningError
 from ctc.planners.heuristics import heuristic_velocities, static_limits
+from ctc.planners.improved.candidates import spline_candidates, spline_seed
 from ctc.planners.improved.config import ImprovedCtcConfig, ReferenceObjective
 from ctc.planners.improved.grid_retiming import GridRetimer
 from ctc.planners.improved.path_range import path_range_excess
@@ -32,11 +36,13 @@ from ctc.planners.improved.reference import (
     reference_path,
     split_at_stops,
 )
-
 from ctc.planners.improved.straight import straight_reference
+from ur5e.model import UR5eModel
 
 Objective = Callable[[np.ndarray], np.ndarray]
 STRAIGHT_LABEL = "straight line"
+REST_BOUNDARY = {"start_speed": 0.0, "start_acceleration": 0.0, "end_speed": 0.0,
+                 "end_acceleration": 0.0}
 
 
 @dataclass(frozen=True)
@@ -48,6 +54,7 @@ class ReferenceCandidate:
     interior_velocities_rad_s: np.ndarray
     critical_duration_s: float
     retimed_duration_s: float
+    path: JointPath | None = None  # a spline's own path between rests (else the reference)
 
 
 @dataclass(frozen=True)
@@ -91,26 +98,42 @@ class SearchBox:
 
 
 def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: ImprovedCtcConfig,
-                     retimer: GridRetimer) -> ReferenceSearch:
+                     retimer: GridRetimer, model: UR5eModel | None = None) -> ReferenceSearch:
     """QPSO over segment durations and interior waypoint velocities (Eq. 12-13).
 
-    Returns the candidate (the swarm's best or a seed) whose path retimes fastest on the
-    coarse selection grid.
+    Returns the candidate (the swarm's best, a seed, a spline's own path or the straight
+    line) whose path retimes fastest on the coarse selection grid under every limit of
+    ``spec`` (torque with ``model``).
     """
     durations0, velocities0 = heuristic_reference(task, spec)
     box = SearchBox.around(task, durations0, spec)
     objective = _objective(box, spec, config)
-    seeds = {
-        "classical heuristic": np.concatenate([np.zeros(task.segments),
-                                               velocities0[1:-1].reshape(-1)]),
-        "cubic spline": _spline_seed(task, durations0, box.velocity_bound_rad_s),
-    }
+    splines = spline_candidates(task.waypoints_rad) if at_rest(task) else ()
+    seeds = {"classical heuristic": np.concatenate([np.zeros(task.segments),
+                                                    velocities0[1:-1].reshape(-1)])}
+    for c in splines:
+        seeds[f"{c.label} (seed)"] = _seed_coordinates(c.spline, durations0, box)
+    if not splines:
+        seeds["cubic spline"] = _spline_seed(task, durations0, box.velocity_bound_rad_s)
     result = minimize(objective, box.lower, box.upper, config.swarm,
                       seeds=np.array(list(seeds.values())))
-    candidates = _candidates({"qpso": result.best_x, **seeds}, box, objective,
-                             lambda d, v: coarse_duration(retimer, task, d, v, spec))
+
+    def judge(path: JointPath | None, d: np.ndarray, v: np.ndarray) -> float:
+        if path is not None:
+            return path_duration(retimer, path, REST_BOUNDARY, spec, model)
+        return coarse_duration(retimer, task, d, v, spec, model)
+
+    candidates = list(_candidates({"qpso": result.best_x, **seeds}, box, objective, judge))
+    for c in splines:
+        d, v = spline_seed(c.spline, float(durations0.sum()))
+        candidates.append(ReferenceCandidate(c.label, d, v, float("nan"),
+                                             judge(c.path, d, v), c.path))
+    straight = straight_candidate(task)
+    if straight is not None:
+        candidates.append(replace(straight, retimed_duration_s=judge(
+            None, straight.durations_s, straight.interior_velocities_rad_s)))
     chosen = min(candidates, key=lambda c: c.retimed_duration_s)
-    return ReferenceSearch(chosen, candidates, result)
+    return ReferenceSearch(chosen, tuple(candidates), result)
 
 
 def _objective(box: SearchBox, spec: ConstraintSpec, config: ImprovedCtcConfig) -> Objective:
@@ -126,7 +149,7 @@ def _objective(box: SearchBox, spec: ConstraintSpec, config: ImprovedCtcConfig) 
 
 
 def _candidates(labelled: dict[str, np.ndarray], box: SearchBox, objective: Objective,
-                retimed_duration: Callable[[np.ndarray, np.ndarray], float],
+                retimed_duration: Callable[[JointPath | None, np.ndarray, np.ndarray], float],
                 ) -> tuple[ReferenceCandidate, ...]:
     """Each labelled point as a candidate; a point equal to an earlier one is not retimed again."""
     candidates: list[ReferenceCandidate] = []
@@ -137,30 +160,37 @@ def _candidates(labelled: dict[str, np.ndarray], box: SearchBox, objective: Obje
         same = [c for c, y in zip(candidates, labelled.values()) if np.array_equal(
             np.clip(y, box.lower, box.upper), x)]
         retimed = same[0].retimed_duration_s if same else retimed_duration(
-            durations[0], velocities[0, 1:-1])
+            None, durations[0], velocities[0, 1:-1])
         candidates.append(ReferenceCandidate(label, durations[0], velocities[0, 1:-1],
                                              critical, retimed))
     return tuple(candidates)
 
 
 def coarse_duration(retimer: GridRetimer, task: ReferenceTask, durations: np.ndarray,
-                    interior_velocities: np.ndarray, spec: ConstraintSpec) -> float:
-    """Time-optimal duration of a reference's path on a coarse grid, kinematic limits.
-
-    Infinite when the path leaves the position range or cannot be retimed.
-    """
+                    interior_velocities: np.ndarray, spec: ConstraintSpec,
+                    model: UR5eModel | None = None) -> float:
+    """Time-optimal duration of a reference's path on the coarse grid, every limit of
+    ``spec`` (torque with ``model``); infinite when a piece leaves the position range or
+    cannot be retimed."""
     total = 0.0
     for sub, d, v in split_at_stops(task, durations, interior_velocities):
         path, boundary = reference_path(sub, d, v)
-        if path_range_excess(path, spec) > spec.tolerance.position_rad:
-            return float("inf")
-        try:
-            prepared = retimer.prepare(path, boundary, spec, None, 1e-9,
-                                       retimer.config.selection_grid_intervals)
-            total += retimer.solve(prepared).duration_s
-        except PlanningError:
-            return float("inf")
+        total += path_duration(retimer, path, boundary, spec, model)
     return total
+
+
+def path_duration(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
+                  spec: ConstraintSpec, model: UR5eModel | None) -> float:
+    """Time-optimal duration [s] of one path on the coarse grid under every limit (inf
+    when it leaves the position range or cannot be retimed)."""
+    if path_range_excess(path, spec) > spec.tolerance.position_rad:
+        return float("inf")
+    try:
+        prepared = retimer.prepare(path, boundary, spec, model, 1e-9,
+                                   retimer.config.selection_grid_intervals)
+        return retimer.solve(prepared).duration_s
+    except PlanningError:
+        return float("inf")
 
 
 def heuristic_reference(task: ReferenceTask, spec: ConstraintSpec,
@@ -185,23 +215,38 @@ def heuristic_reference(task: ReferenceTask, spec: ConstraintSpec,
 
 def reference_pieces(task: ReferenceTask, candidate: ReferenceCandidate
                      ) -> list[tuple[JointPath, dict[str, float]]]:
-    """The reference's path, split where it stops (a reversal), each with its boundary."""
+    """The reference's path, split where it stops (a reversal), each with its boundary;
+    a spline candidate's own path as one piece between rests."""
+    if candidate.path is not None:
+        return [(candidate.path, dict(REST_BOUNDARY))]
     return [reference_path(sub, durations, velocities)
             for sub, durations, velocities in split_at_stops(
                 task, candidate.durations_s, candidate.interior_velocities_rad_s)]
 
 
+def at_rest(task: ReferenceTask) -> bool:
+    """Whether the task starts and ends at rest (zero velocity and acceleration)."""
+    return not any(np.any(x) for x in (
+        task.start_velocity_rad_s, task.end_velocity_rad_s, task.start_acceleration_rad_s2,
+        task.end_acceleration_rad_s2))
+
+
 def straight_candidate(task: ReferenceTask) -> ReferenceCandidate | None:
     """The straight-line reference between rests through waypoints in order on one line
     (:func:`straight_reference`); None when the task moves at an end or they are not."""
-    at_rest = not any(np.any(x) for x in (
-        task.start_velocity_rad_s, task.end_velocity_rad_s, task.start_acceleration_rad_s2,
-        task.end_acceleration_rad_s2))
-    straight = straight_reference(task.waypoints_rad) if at_rest else None
+    straight = straight_reference(task.waypoints_rad) if at_rest(task) else None
     if straight is None:
         return None
     nan = float("nan")
     return ReferenceCandidate(STRAIGHT_LABEL, straight[0], straight[1], nan, nan)
+
+
+def _seed_coordinates(spline: JointPath, durations0: np.ndarray, box: SearchBox
+                      ) -> np.ndarray:
+    """Swarm coordinates (D,) of a spline timed uniformly over the heuristic's total."""
+    durations, velocities = spline_seed(spline, float(durations0.sum()))
+    x = np.concatenate([np.log(durations / durations0), velocities.reshape(-1)])
+    return np.clip(x, box.lower, box.upper)
 
 
 def _spline_seed(task: ReferenceTask, durations0: np.ndarray, vmax: np.ndarray) -> np.ndarray:
