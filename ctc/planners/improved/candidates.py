@@ -23,6 +23,8 @@ import numpy as np
 
 from ctc.core import polynomial
 from ctc.core.path import JointPath, SplineBoundary, spline_path
+from ctc.core.spec import ConstraintSpec
+from ctc.planners.improved.path_range import path_range_excess
 
 TANGENT_EPS = 1e-12
 
@@ -52,7 +54,8 @@ def knot_positions(waypoints_rad: np.ndarray, spacing: KnotSpacing) -> np.ndarra
     return chords / chords[-1]
 
 
-def spline_candidates(waypoints_rad: np.ndarray) -> tuple[SplineCandidate, ...]:
+def spline_candidates(waypoints_rad: np.ndarray, spec: ConstraintSpec
+                      ) -> tuple[SplineCandidate, ...]:
     """The four splines through distinct waypoints (N, n), N >= 3, with regular ends.
 
     Two waypoints make every spline the straight segment, which the reference covers.
@@ -65,13 +68,27 @@ def spline_candidates(waypoints_rad: np.ndarray) -> tuple[SplineCandidate, ...]:
         for spacing in KnotSpacing:
             spline = spline_path(q, boundary, knot_positions(q, spacing))
             out.append(SplineCandidate(f"{boundary.value} spline, {spacing.value} knots",
-                                       spline, regular_ended(spline)))
+                                       spline, _inside_regular_ended(spline, spec)))
     return tuple(out)
 
 
-def regular_ended(spline: JointPath) -> JointPath:
+def _inside_regular_ended(spline: JointPath, spec: ConstraintSpec) -> JointPath:
+    """The regular-ended spline, its end tangents shortened (down to 1/8) while the end
+    segments would leave a position range the spline itself keeps."""
+    path = regular_ended(spline)
+    if path is spline or path_range_excess(spline, spec) > spec.tolerance.position_rad:
+        return path
+    for scale in (0.5, 0.25, 0.125):
+        if path_range_excess(path, spec) <= spec.tolerance.position_rad:
+            break
+        path = regular_ended(spline, scale)
+    return path
+
+
+def regular_ended(spline: JointPath, tangent_scale: float = 1.0) -> JointPath:
     """The spline with each end segment whose tangent vanishes replaced by the quintic
-    with a regular end tangent (along the direction of travel, at the chord's speed)."""
+    with a regular end tangent (along the direction of travel, at ``tangent_scale`` times
+    the chord's speed: the smaller, the closer the end segment stays to the spline's)."""
     s = spline.breaks
     h = np.diff(s)
     d = [spline.evaluate(s, k) for k in range(4)]
@@ -86,7 +103,8 @@ def regular_ended(spline: JointPath) -> JointPath:
                                              (1, -1, -1.0, q[-1] - q[-2], h[-1])):
         if moving[end]:
             continue
-        tangent = _travel_direction((travel * ddq[index], third[end]), chord, width)
+        tangent = tangent_scale * _travel_direction((travel * ddq[index], third[end]),
+                                                    chord, width)
         ddq[index] = ddq[index] - tangent * float(ddq[index] @ tangent) / float(
             tangent @ tangent)
         dq[index] = tangent

@@ -57,7 +57,9 @@ class GridRetimer:
                 intervals: int | None = None) -> Prepared:
         """Arc length, boundary motion and constraint rows on the retiming grid.
 
-        ``intervals`` overrides the configured grid size (e.g. the coarse selection grid).
+        ``intervals`` overrides the configured grid size (e.g. the coarse selection grid);
+        the turning per added grid point is then coarsened in the same proportion, so the
+        coarse grid is the fine one thinned evenly, not the fine one's bends alone.
         """
         arc = ArcLength(path)
         start, end = arc_boundary(path, boundary)
@@ -67,9 +69,10 @@ class GridRetimer:
                 "the boundary speeds are too high for the smoothing window on this path",
                 planner=self.planner, status=PlanStatus.INFEASIBLE,
                 details={"sigma_start": sigma_0, "sigma_end": sigma_e})
-        sigma = curvature_adapted_grid(arc, sigma_0, sigma_e,
-                                       intervals or self.config.grid_intervals,
-                                       self.config.grid_turn_rad)
+        fine = self.config.grid_intervals
+        count = intervals or fine
+        sigma = curvature_adapted_grid(arc, sigma_0, sigma_e, count,
+                                       self.config.grid_turn_rad * fine / count)
         q, dq, ddq = arc.geometry(sigma)
         rows = constraint_rows(sigma, q, dq, ddq,
                                torque_margin(spec, self.config.torque_utilisation), model)

@@ -108,7 +108,7 @@ def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: Improved
     durations0, velocities0 = heuristic_reference(task, spec)
     box = SearchBox.around(task, durations0, spec)
     objective = _objective(box, spec, config)
-    splines = spline_candidates(task.waypoints_rad) if at_rest(task) else ()
+    splines = spline_candidates(task.waypoints_rad, spec) if at_rest(task) else ()
     seeds = {"classical heuristic": np.concatenate([np.zeros(task.segments),
                                                     velocities0[1:-1].reshape(-1)])}
     for c in splines:
@@ -123,7 +123,9 @@ def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: Improved
             return path_duration(retimer, path, REST_BOUNDARY, spec, model)
         return coarse_duration(retimer, task, d, v, spec, model)
 
-    candidates = list(_candidates({"qpso": result.best_x, **seeds}, box, objective, judge))
+    # The spline seeds are judged on their own exact paths below, not as references.
+    judged = {k: x for k, x in seeds.items() if not k.endswith("(seed)")}
+    candidates = list(_candidates({"qpso": result.best_x, **judged}, box, objective, judge))
     for c in splines:
         d, v = spline_seed(c.spline, float(durations0.sum()))
         candidates.append(ReferenceCandidate(c.label, d, v, float("nan"),
