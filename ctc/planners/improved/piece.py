@@ -21,8 +21,9 @@ from ctc.errors import PlanningError
 from ctc.planners.base import PlanStatus
 from ctc.planners.improved.grid_retiming import GridRetimer
 from ctc.planners.improved.limits import tightened
+from ctc.planners.improved.local_repair import locally_tightened
 from ctc.planners.improved.path_range import check_path_range
-from ctc.planners.improved.retimed import Retimed, retime_path
+from ctc.planners.improved.retimed import Retimed, retime_path, retimed_on_rows
 from ctc.planners.improved.scales import critical_scales
 from ctc.topp.smoothing import compose_quintic, crossing_times
 from ur5e.model import UR5eModel
@@ -76,11 +77,31 @@ def plan_piece(retimer: GridRetimer, path: JointPath, boundary: dict[str, float]
 
 def _scaled_to_limits(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
                       spec: ConstraintSpec, model: UR5eModel | None) -> _Attempt:
-    """Between rests: one retiming, played at the scale that touches its binding limit."""
+    """Between rests: one retiming (tightened locally where its smoothing overshoots),
+    played at the scale that touches its binding limit."""
     attempt = _attempt(retimer, path, boundary, spec, spec, model)
+    if spec.jerk_max_rad_s3 is None:
+        attempt = _locally_repaired(retimer, path, attempt, spec, model)
     factor = attempt.factor * (1.0 + 1e-9)  # land just inside, not on, the binding limit
     return replace(attempt, trajectory=attempt.trajectory.time_scaled(factor),
                    retimed=attempt.retimed.time_scaled(factor), factor=factor)
+
+
+def _locally_repaired(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
+                      spec: ConstraintSpec, model: UR5eModel | None) -> _Attempt:
+    """Up to ``repair_rounds`` local tightenings (:mod:`ctc.planners.improved.local_repair`)
+    while each makes the piece, played at its critical scale, shorter."""
+    for _ in range(retimer.config.repair_rounds):
+        rows = locally_tightened(attempt.trajectory, attempt.retimed, spec)
+        if rows is None:
+            break
+        retried = _measured(retimer, path, retimed_on_rows(retimer, attempt.retimed, rows),
+                            spec, model)
+        if retried.factor * retried.trajectory.duration_s >= \
+                attempt.factor * attempt.trajectory.duration_s:
+            break
+        attempt = retried
+    return attempt
 
 
 def _repaired(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
@@ -102,7 +123,13 @@ def _attempt(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
              planning: ConstraintSpec, spec: ConstraintSpec,
              model: UR5eModel | None) -> _Attempt:
     """The piece retimed under ``planning``, composed, and measured against ``spec``."""
-    retimed = retime_path(retimer, path, boundary, planning, model)
+    return _measured(retimer, path, retime_path(retimer, path, boundary, planning, model),
+                     spec, model)
+
+
+def _measured(retimer: GridRetimer, path: JointPath, retimed: Retimed, spec: ConstraintSpec,
+              model: UR5eModel | None) -> _Attempt:
+    """A retimed piece composed and measured against ``spec``."""
     waypoint_sigma = retimed.arc.sigma(path.waypoint_s[1:-1])
     trajectory = compose_quintic(retimed.arc.geometry, retimed.law,
                                  retimer.config.knot_spacing_s, spec.joint_names,

@@ -12,11 +12,16 @@ import numpy as np
 
 from ctc.core.path import ArcLength, JointPath
 from ctc.core.spec import ConstraintSpec
-from ctc.planners.improved.grid_retiming import GridRetimer, SpeedCap
+from ctc.planners.improved.grid_retiming import GridRetimer, Prepared, SpeedCap
 from ctc.planners.improved.jerk import jerk_window
 from ctc.planners.improved.straight import straight_jerk_law
 from ctc.topp.retiming import PathRows, TimeOptimalLaw
-from ctc.topp.smoothing import PolynomialTimeLaw, box_filtered, time_law_from_grid
+from ctc.topp.smoothing import (
+    BoundaryMotion,
+    PolynomialTimeLaw,
+    box_filtered,
+    time_law_from_grid,
+)
 from ur5e.model import UR5eModel
 
 
@@ -80,3 +85,13 @@ def _straight_retimed(retimer: GridRetimer, path: JointPath, boundary: dict[str,
     # The grid solution stays the record of the raw (jerk-free) optimum and tells the torque
     # scale where the torque runs close to its limit.
     return Retimed(prepared.arc, law, prepared.rows, retimer.solve(prepared), 0.0, 0)
+
+
+def retimed_on_rows(retimer: GridRetimer, retimed: Retimed, rows: PathRows) -> Retimed:
+    """A piece between rests retimed again on its own grid with (tightened) ``rows``,
+    smoothed with the same window (no jerk limit: no dwell or curvature caps)."""
+    rest = BoundaryMotion()
+    prepared = Prepared(retimed.arc, rest, rest, rows, 0.0, 0.0)
+    grid = retimer.solve(prepared)
+    law = box_filtered(time_law_from_grid(grid), retimed.window_s)
+    return Retimed(retimed.arc, law, rows, grid, retimed.window_s, 0)
