@@ -52,23 +52,24 @@ def test_law_keeps_every_limit_and_ends_at_rest_at_the_distance():
         assert np.all(np.isclose(jerk, limits.jerk) | (jerk == 0.0))
 
 
+def _ramp_distance(v: float, limits: LineLimits) -> float:
+    """Distance [unit] of the ramps up to v and back down to rest, from phase durations."""
+    A, J = limits.acceleration, limits.jerk
+    ramp = min(A / J, np.sqrt(v / J))
+    return v * (2.0 * ramp + max(v / A - A / J, 0.0))
+
+
 def test_peak_speed_against_bisection_on_the_travelled_distance():
     """Independent method: the peak is the largest v <= V whose ramps up and down fit in D
     (bisection on the ramp distance v T(v), T summed from the phase durations)."""
     rng = np.random.default_rng(5)
     for _ in range(200):
         distance, limits = _random_case(rng)
-        A, J = limits.acceleration, limits.jerk
-
-        def ramps(v: float) -> float:
-            ramp = min(A / J, np.sqrt(v / J))
-            return v * (2.0 * ramp + max(v / A - A / J, 0.0))
-
         lo, hi = 0.0, limits.speed
-        if ramps(hi) > distance:
+        if _ramp_distance(hi, limits) > distance:
             for _ in range(200):
                 mid = 0.5 * (lo + hi)
-                lo, hi = (mid, hi) if ramps(mid) <= distance else (lo, mid)
+                lo, hi = (mid, hi) if _ramp_distance(mid, limits) <= distance else (lo, mid)
         assert peak_speed(distance, limits) == pytest.approx(hi, rel=1e-9)
 
 
