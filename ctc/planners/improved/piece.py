@@ -55,8 +55,7 @@ def plan_piece(retimer: GridRetimer, path: JointPath, boundary: dict[str, float]
     check_path_range(path, spec, retimer.planner)
     at_rest = all(boundary[k] == 0.0 for k in boundary)
     if at_rest:
-        attempt = _scaled_to_limits(retimer, path, boundary, spec, model)
-        rounds = 0
+        attempt, rounds = _scaled_to_limits(retimer, path, boundary, spec, model)
         # A uniform time scale f divides every critical scale by f exactly (velocity,
         # derated acceleration, jerk and torque alike): no recomputation is needed.
         final = {k: v / attempt.factor for k, v in attempt.scales.items()}
@@ -76,21 +75,24 @@ def plan_piece(retimer: GridRetimer, path: JointPath, boundary: dict[str, float]
 
 
 def _scaled_to_limits(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
-                      spec: ConstraintSpec, model: UR5eModel | None) -> _Attempt:
+                      spec: ConstraintSpec, model: UR5eModel | None
+                      ) -> tuple[_Attempt, int]:
     """Between rests: one retiming (tightened locally where its smoothing overshoots),
-    played at the scale that touches its binding limit."""
-    attempt = _attempt(retimer, path, boundary, spec, spec, model)
+    played at the scale that touches its binding limit; with the local rounds taken."""
+    attempt, rounds = _attempt(retimer, path, boundary, spec, spec, model), 0
     if spec.jerk_max_rad_s3 is None:
-        attempt = _locally_repaired(retimer, path, attempt, spec, model)
+        attempt, rounds = _locally_repaired(retimer, path, attempt, spec, model)
     factor = attempt.factor * (1.0 + 1e-9)  # land just inside, not on, the binding limit
     return replace(attempt, trajectory=attempt.trajectory.time_scaled(factor),
-                   retimed=attempt.retimed.time_scaled(factor), factor=factor)
+                   retimed=attempt.retimed.time_scaled(factor), factor=factor), rounds
 
 
 def _locally_repaired(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
-                      spec: ConstraintSpec, model: UR5eModel | None) -> _Attempt:
+                      spec: ConstraintSpec, model: UR5eModel | None
+                      ) -> tuple[_Attempt, int]:
     """Up to ``repair_rounds`` local tightenings (:mod:`ctc.planners.improved.local_repair`)
-    while each makes the piece, played at its critical scale, shorter."""
+    while each makes the piece, played at its critical scale, shorter; with their count."""
+    rounds = 0
     for _ in range(retimer.config.repair_rounds):
         rows = locally_tightened(attempt.trajectory, attempt.retimed, spec)
         if rows is None:
@@ -100,8 +102,8 @@ def _locally_repaired(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
         if retried.factor * retried.trajectory.duration_s >= \
                 attempt.factor * attempt.trajectory.duration_s:
             break
-        attempt = retried
-    return attempt
+        attempt, rounds = retried, rounds + 1
+    return attempt, rounds
 
 
 def _repaired(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
