@@ -28,6 +28,10 @@ from ctc.planners.improved.scales import critical_scales
 from ctc.topp.smoothing import compose_quintic, crossing_times
 from ur5e.model import UR5eModel
 
+# Overshoots below this fraction are left to the time scale: a retiming costs more than
+# the few microseconds per second of motion it could save.
+LOCAL_REPAIR_FROM = 2e-4
+
 
 @dataclass(frozen=True)
 class PieceResult:
@@ -94,6 +98,8 @@ def _locally_repaired(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
     while each makes the piece, played at its critical scale, shorter; with their count."""
     rounds = 0
     for _ in range(retimer.config.repair_rounds):
+        if attempt.factor <= 1.0 + LOCAL_REPAIR_FROM:
+            break
         rows = locally_tightened(attempt.trajectory, attempt.retimed, spec)
         if rows is None:
             break

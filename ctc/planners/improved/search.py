@@ -108,7 +108,10 @@ def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: Improved
     durations0, velocities0 = heuristic_reference(task, spec)
     box = SearchBox.around(task, durations0, spec)
     objective = _objective(box, spec, config)
-    splines = spline_candidates(task.waypoints_rad, spec) if at_rest(task) else ()
+    straight = straight_candidate(task)
+    # Through waypoints on one line every spline is that line: the straight one stands for all.
+    splines = spline_candidates(task.waypoints_rad, spec) \
+        if at_rest(task) and straight is None else ()
     seeds = {"classical heuristic": np.concatenate([np.zeros(task.segments),
                                                     velocities0[1:-1].reshape(-1)])}
     for c in splines:
@@ -130,7 +133,6 @@ def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: Improved
         d, v = spline_seed(c.spline, float(durations0.sum()))
         candidates.append(ReferenceCandidate(c.label, d, v, float("nan"),
                                              judge(c.path, d, v), c.path))
-    straight = straight_candidate(task)
     if straight is not None:
         candidates.append(replace(straight, retimed_duration_s=judge(
             None, straight.durations_s, straight.interior_velocities_rad_s)))
