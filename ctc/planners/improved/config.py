@@ -29,7 +29,9 @@ class ImprovedCtcConfig:
     ``smoothing_window_s`` is the averaging window when the spec has no jerk limit (two
     500 Hz control periods by default: the acceleration ramps over at least two setpoints).
     ``torque_utilisation`` plans torque slightly inside the limit because torque is
-    enforced at grid points, not between them.
+    enforced at grid points, not between them. ``local_repair_rounds`` bounds the local
+    tightenings of a piece between rests where its smoothing overshoots
+    (:mod:`ctc.planners.improved.local_repair`; 0 leaves every overshoot to the time scale).
     """
 
     swarm: SwarmConfig = field(default_factory=SwarmConfig)
@@ -43,6 +45,7 @@ class ImprovedCtcConfig:
     knot_spacing_s: float = 0.004
     torque_utilisation: float = 0.995
     repair_rounds: int = 3
+    local_repair_rounds: int = 1
     torque_dense_from: float = 0.8
 
     @classmethod
@@ -61,5 +64,6 @@ class ImprovedCtcConfig:
         check_type(self, "swarm", SwarmConfig)
         check_type(self, "objective", ReferenceObjective)
         check_fields(self, Rule.INTEGER_AT_LEAST, "grid_intervals", minimum=10)
+        check_fields(self, Rule.INTEGER_AT_LEAST, "local_repair_rounds", minimum=0)
         check_range(self, "torque_utilisation", 0.0, 1.0, low_open=True)
         check_fields(self, Rule.POSITIVE, "smoothing_window_s", "knot_spacing_s")

@@ -30,7 +30,7 @@ from ur5e.model import UR5eModel
 
 # Overshoots below this fraction are left to the time scale: a retiming costs more than
 # the few microseconds per second of motion it could save.
-LOCAL_REPAIR_FROM = 2e-4
+LOCAL_REPAIR_FROM = 5e-4
 
 
 @dataclass(frozen=True)
@@ -94,10 +94,11 @@ def _scaled_to_limits(retimer: GridRetimer, path: JointPath, boundary: dict[str,
 def _locally_repaired(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
                       spec: ConstraintSpec, model: UR5eModel | None
                       ) -> tuple[_Attempt, int]:
-    """Up to ``repair_rounds`` local tightenings (:mod:`ctc.planners.improved.local_repair`)
-    while each makes the piece, played at its critical scale, shorter; with their count."""
+    """Up to ``local_repair_rounds`` local tightenings
+    (:mod:`ctc.planners.improved.local_repair`) while each makes the piece, played at its
+    critical scale, shorter; with their count."""
     rounds = 0
-    for _ in range(retimer.config.repair_rounds):
+    for _ in range(retimer.config.local_repair_rounds):
         if attempt.factor <= 1.0 + LOCAL_REPAIR_FROM:
             break
         rows = locally_tightened(attempt.trajectory, attempt.retimed, spec)

@@ -112,7 +112,8 @@ class ImprovedCtcPlanner(Planner):
                      else f"reference ({search.chosen.label})"),
             "reference_candidates": {
                 c.label: {"critical_duration_s": c.critical_duration_s,
-                          "coarse_retimed_s": c.retimed_duration_s}
+                          "coarse_retimed_s": c.retimed_duration_s,
+                          "every_limit": c.torque_judged}
                 for c in search.candidates},
             "qpso_history_s": search.swarm.history.tolist(),
             "qpso_evaluations": search.swarm.evaluations,

@@ -55,6 +55,7 @@ class ReferenceCandidate:
     critical_duration_s: float
     retimed_duration_s: float
     path: JointPath | None = None  # a spline's own path between rests (else the reference)
+    torque_judged: bool = True  # False: the duration is kinematic only, a lower bound
 
 
 @dataclass(frozen=True)
@@ -122,9 +123,10 @@ def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: Improved
                       seeds=np.array(list(seeds.values())))
 
     def judge(path: JointPath | None, d: np.ndarray, v: np.ndarray) -> float:
+        # Kinematic limits first: the torque rows are added only for the contenders.
         if path is not None:
-            return path_duration(retimer, path, REST_BOUNDARY, spec, model)
-        return coarse_duration(retimer, task, d, v, spec, model)
+            return path_duration(retimer, path, REST_BOUNDARY, spec, None)
+        return coarse_duration(retimer, task, d, v, spec, None)
 
     # The spline seeds are judged on their own exact paths below, not as references.
     judged = {k: x for k, x in seeds.items() if not k.endswith("(seed)")}
@@ -136,8 +138,45 @@ def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: Improved
     if straight is not None:
         candidates.append(replace(straight, retimed_duration_s=judge(
             None, straight.durations_s, straight.interior_velocities_rad_s)))
+    candidates = _with_torque(candidates, model, lambda c: judge_with_torque(
+        retimer, task, c, spec, model))
     chosen = min(candidates, key=lambda c: c.retimed_duration_s)
     return ReferenceSearch(chosen, tuple(candidates), result)
+
+
+def judge_with_torque(retimer: GridRetimer, task: ReferenceTask, candidate: ReferenceCandidate,
+                      spec: ConstraintSpec, model: UR5eModel | None) -> float:
+    """A candidate's coarse duration [s] under every limit, torque included (with
+    ``model``)."""
+    if candidate.path is not None:
+        return path_duration(retimer, candidate.path, REST_BOUNDARY, spec, model)
+    return coarse_duration(retimer, task, candidate.durations_s,
+                           candidate.interior_velocities_rad_s, spec, model)
+
+
+def _with_torque(candidates: list[ReferenceCandidate], model: UR5eModel | None,
+                 with_torque: Callable[[ReferenceCandidate], float],
+                 ) -> list[ReferenceCandidate]:
+    """The candidates with torque-inclusive durations, by branch and bound.
+
+    A limit more can only lengthen the time-optimal motion on the same grid, so the
+    kinematic duration bounds the full one from below: candidates are taken in kinematic
+    order and re-judged with torque until the next one's kinematic duration already
+    reaches the best full duration. The others keep their kinematic duration, marked
+    ``torque_judged=False`` (none of them can win).
+    """
+    if model is None:
+        return candidates
+    best = float("inf")
+    out = list(candidates)
+    for i in sorted(range(len(out)), key=lambda k: out[k].retimed_duration_s):
+        if not out[i].retimed_duration_s < best:
+            out[i] = replace(out[i], torque_judged=False)
+            continue
+        full = with_torque(out[i])
+        out[i] = replace(out[i], retimed_duration_s=full)
+        best = min(best, full)
+    return out
 
 
 def _objective(box: SearchBox, spec: ConstraintSpec, config: ImprovedCtcConfig) -> Objective:
