@@ -54,11 +54,12 @@ class ImprovedCtcConfig:
 
         The swarm is 6 particles for 4 iterations (default 20 x 40), the retiming grid 60
         intervals (default 200) and the selection grid 16 (default 40), with quintic knots
-        every 8 ms (default 4 ms). It plans the same way and is checked the same way (the
-        planner never returns a trajectory that breaks a limit); its plans are a little longer.
+        every 8 ms (default 4 ms) and no local repair (an overshoot is left to the time
+        scale). It plans the same way and is checked the same way (the planner never returns
+        a trajectory that breaks a limit); its plans are a little longer.
         """
         return cls(swarm=SwarmConfig(particles=6, iterations=4), grid_intervals=60,
-                   selection_grid_intervals=16, knot_spacing_s=0.008)
+                   selection_grid_intervals=16, knot_spacing_s=0.008, local_repair_rounds=0)
 
     def __post_init__(self) -> None:
         check_type(self, "swarm", SwarmConfig)
