@@ -336,9 +336,9 @@ def qpso_figure(histories: Mapping[str, Mapping[str, object]]) -> FigureImage:
         if not isinstance(candidates, Mapping):  # None when the planner kept no candidates
             candidates = {}
         for k, (label, figures) in enumerate(candidates.items()):
-            if label == "qpso":
-                continue
             value = float(figures["critical_duration_s"])
+            if label == "qpso" or not np.isfinite(value):  # a spline or line: not a reference
+                continue
             ax.axhline(value, color=JOINT_COLORS[(k + 2) % len(JOINT_COLORS)],
                        linestyle="--", linewidth=1.0, label=f"{label}: {value:.6f} s")
         gain = (history[0] - history[-1]) if history.size else 0.0
