@@ -86,6 +86,13 @@ def _scaled_to_limits(retimer: GridRetimer, path: JointPath, boundary: dict[str,
     attempt, rounds = _attempt(retimer, path, boundary, spec, spec, model), 0
     if spec.jerk_max_rad_s3 is None:
         attempt, rounds = _locally_repaired(retimer, path, attempt, spec, model)
+    elif attempt.retimed.exact_straight and spec.has_derating:
+        # The line's profile takes Eq. 9 at its peak speed throughout; the windowed law
+        # follows the derating with speed and can be faster: keep the faster.
+        windowed = _attempt(retimer, path, boundary, spec, spec, model, exact_straight=False)
+        if windowed.factor * windowed.trajectory.duration_s < \
+                attempt.factor * attempt.trajectory.duration_s:
+            attempt = windowed
     factor = attempt.factor * (1.0 + 1e-9)  # land just inside, not on, the binding limit
     return replace(attempt, trajectory=attempt.trajectory.time_scaled(factor),
                    retimed=attempt.retimed.time_scaled(factor), factor=factor), rounds
@@ -130,10 +137,10 @@ def _repaired(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
 
 def _attempt(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
              planning: ConstraintSpec, spec: ConstraintSpec,
-             model: UR5eModel | None) -> _Attempt:
+             model: UR5eModel | None, exact_straight: bool = True) -> _Attempt:
     """The piece retimed under ``planning``, composed, and measured against ``spec``."""
-    return _measured(retimer, path, retime_path(retimer, path, boundary, planning, model),
-                     spec, model)
+    retimed = retime_path(retimer, path, boundary, planning, model, exact_straight)
+    return _measured(retimer, path, retimed, spec, model)
 
 
 def _measured(retimer: GridRetimer, path: JointPath, retimed: Retimed, spec: ConstraintSpec,

@@ -37,16 +37,25 @@ from ctc.planners.base import Planner, PlannerKind, PlanOutput
 from ctc.planners.improved.boundary import boundary_on_stated_path
 from ctc.planners.improved.config import ImprovedCtcConfig
 from ctc.planners.improved.grid_retiming import GridRetimer
-from ctc.planners.improved.piece import plan_piece
+from ctc.planners.improved.piece import PieceResult, plan_piece
 from ctc.planners.improved.reference import ReferenceTask
 from ctc.planners.improved.search import (
     reference_pieces,
     search_reference,
     straight_candidate,
 )
+from ctc.planners.improved.straight import joint_jerk_bound_s
 from ur5e.model import ModelCache, UR5eModel
 
 Piece = tuple[JointPath, dict[str, float]]
+# A straight line within this fraction of the joints' own jerk-limited optimum is taken
+# without a search (Table 1's 4-decimal waypoints cost it 4e-4).
+BOUND_SLACK = 1e-3
+
+
+def _duration(parts: list[PieceResult]) -> float:
+    """Total duration [s] of planned pieces."""
+    return float(sum(p.trajectory.duration_s for p in parts))
 
 
 class ImprovedCtcPlanner(Planner):
@@ -77,9 +86,11 @@ class ImprovedCtcPlanner(Planner):
             task = ReferenceTask(q, problem.start_velocity_rad_s, problem.end_velocity_rad_s,
                                  problem.start_acceleration_rad_s2,
                                  problem.end_acceleration_rad_s2)
-            pieces, found, reversals = self._searched_pieces(task, spec, retimer, model)
+            pieces, found, parts, reversals = self._planned_pieces(task, spec, retimer, model)
             notes += reversals
-        parts = [plan_piece(retimer, path, boundary, spec, model) for path, boundary in pieces]
+        if problem.path is not None:
+            parts = [plan_piece(retimer, path, boundary, spec, model)
+                     for path, boundary in pieces]
         details: dict[str, object] = {"grid_intervals": self.config.grid_intervals, **found}
         details.update({
             "raw_time_optimal_s": float(sum(p.raw_duration_s for p in parts)),
@@ -90,21 +101,41 @@ class ImprovedCtcPlanner(Planner):
         return PlanOutput(concatenate([p.trajectory for p in parts]), details, tuple(notes),
                           path)
 
+    def _planned_pieces(self, task: ReferenceTask, spec: ConstraintSpec,
+                        retimer: GridRetimer, model: UR5eModel | None,
+                        ) -> tuple[list[Piece], dict[str, object], list[PieceResult],
+                                   list[str]]:
+        """The pieces of the path taken, its figures, the planned pieces and notes.
+
+        With a jerk limit, waypoints in order on one straight line between rests are first
+        planned on that line: its closed-form jerk-limited law is the line's optimum, which
+        the search's jerk-free coarse retiming could not rank. When it reaches the slowest
+        joint's own jerk-limited optimum (:func:`joint_jerk_bound_s`) no path is faster;
+        otherwise (several waypoints) the searched path is planned too and the faster plan
+        kept.
+        """
+        straight = straight_candidate(task) if spec.jerk_max_rad_s3 is not None else None
+        line: tuple[list[Piece], dict[str, object], list[PieceResult], list[str]] | None = None
+        if straight is not None and spec.jerk_max_rad_s3 is not None:
+            pieces = reference_pieces(task, straight)
+            line = (pieces, {"path": f"reference ({straight.label})",
+                             "segment_durations_s": straight.durations_s.tolist()},
+                    [plan_piece(retimer, p, b, spec, model) for p, b in pieces], [])
+            bound = joint_jerk_bound_s(task.waypoints_rad, spec, spec.jerk_max_rad_s3)
+            # Between two waypoints at rest every reference is this line.
+            if task.segments == 1 or _duration(line[2]) <= bound * (1.0 + BOUND_SLACK):
+                return line
+        pieces, found, notes = self._searched_pieces(task, spec, retimer, model)
+        parts = [plan_piece(retimer, p, b, spec, model) for p, b in pieces]
+        if line is not None and _duration(line[2]) <= _duration(parts):
+            return line
+        return pieces, found, parts, notes
+
     def _searched_pieces(self, task: ReferenceTask, spec: ConstraintSpec,
                          retimer: GridRetimer, model: UR5eModel | None,
                          ) -> tuple[list[Piece], dict[str, object], list[str]]:
         """The searched reference's stop-free pieces, the search's figures, and a note
-        when the reference stops at a reversal.
-
-        With a jerk limit, waypoints in order on one straight line between rests take the
-        straight line itself: its closed-form jerk-limited law is the line's optimum, which
-        the search's jerk-free coarse retiming could not rank.
-        """
-        straight = straight_candidate(task) if spec.jerk_max_rad_s3 is not None else None
-        if straight is not None:
-            return reference_pieces(task, straight), {
-                "path": f"reference ({straight.label})",
-                "segment_durations_s": straight.durations_s.tolist()}, []
+        when the reference stops at a reversal."""
         search = search_reference(task, spec, self.config, retimer, model)
         pieces = reference_pieces(task, search.chosen)
         figures: dict[str, object] = {

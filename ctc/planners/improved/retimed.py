@@ -40,19 +40,23 @@ class Retimed:
     window_s: float
     dwell_caps: int
     time_scale: float = 1.0
+    exact_straight: bool = False  # the closed-form jerk-limited law of a straight line
 
     def time_scaled(self, factor: float) -> Retimed:
         return replace(self, time_scale=self.time_scale * factor)
 
 
 def retime_path(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
-                spec: ConstraintSpec, model: UR5eModel | None) -> Retimed:
+                spec: ConstraintSpec, model: UR5eModel | None,
+                exact_straight: bool = True) -> Retimed:
     """Time-optimal law along ``path`` in arc length, made smooth (and jerk-limited).
 
     With a jerk limit, a straight path between rests gets the closed-form jerk-limited
-    optimum (:mod:`ctc.planners.improved.straight`) instead of an averaging window.
+    optimum (:mod:`ctc.planners.improved.straight`) instead of an averaging window
+    (unless ``exact_straight`` is False).
     """
-    if spec.jerk_max_rad_s3 is not None and all(v == 0.0 for v in boundary.values()):
+    if exact_straight and spec.jerk_max_rad_s3 is not None \
+            and all(v == 0.0 for v in boundary.values()):
         straight = _straight_retimed(retimer, path, boundary, spec, model,
                                      spec.jerk_max_rad_s3)
         if straight is not None:
@@ -84,7 +88,8 @@ def _straight_retimed(retimer: GridRetimer, path: JointPath, boundary: dict[str,
         return None
     # The grid solution stays the record of the raw (jerk-free) optimum and tells the torque
     # scale where the torque runs close to its limit.
-    return Retimed(prepared.arc, law, prepared.rows, retimer.solve(prepared), 0.0, 0)
+    return Retimed(prepared.arc, law, prepared.rows, retimer.solve(prepared), 0.0, 0,
+                   exact_straight=True)
 
 
 def retimed_on_rows(retimer: GridRetimer, retimed: Retimed, rows: PathRows) -> Retimed:

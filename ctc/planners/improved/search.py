@@ -109,7 +109,9 @@ def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: Improved
     durations0, velocities0 = heuristic_reference(task, spec)
     box = SearchBox.around(task, durations0, spec)
     objective = _objective(box, spec, config)
-    straight = straight_candidate(task)
+    # With a jerk limit the planner plans the straight line on its own (its exact law),
+    # so here it would only stand for a windowed retiming of itself.
+    straight = straight_candidate(task) if spec.jerk_max_rad_s3 is None else None
     # Through waypoints on one line every spline is that line: the straight one stands for all.
     splines = spline_candidates(task.waypoints_rad, spec) \
         if at_rest(task) and straight is None else ()

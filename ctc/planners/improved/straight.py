@@ -117,3 +117,16 @@ def straight_jerk_law(prepared: Prepared, spec: ConstraintSpec,
     if limits is None:
         return None
     return rest_to_rest_law(distance, limits)
+
+
+def joint_jerk_bound_s(waypoints_rad: np.ndarray, spec: ConstraintSpec,
+                       jerk_max_rad_s3: np.ndarray) -> float:
+    """A lower bound [s] on any rest-to-rest motion from the first waypoint to the last:
+    the slowest joint's own jerk-limited optimum over its net displacement (its rated
+    speed, acceleration and jerk limits; each joint must cover at least that)."""
+    q = np.asarray(waypoints_rad, dtype=float)
+    distance = np.abs(q[-1] - q[0])
+    times = [rest_to_rest_law(float(d), LineLimits(float(v), float(a), float(j))).duration_s
+             for d, v, a, j in zip(distance, spec.velocity_max_rad_s,
+                                   spec.acceleration_max_rad_s2, jerk_max_rad_s3) if d > 0.0]
+    return max(times, default=0.0)
