@@ -94,3 +94,26 @@ def test_straight_reference_only_for_ordered_collinear_waypoints():
     np.testing.assert_allclose(interior, [[np.sqrt(0.5)] * 2])
     assert chord_fractions(q + np.array([[0, 0], [0, 1e-3], [0, 0]])) is None
     assert chord_fractions(q[[0, 2, 1]]) is None
+
+
+def test_joint_jerk_bound_equals_ruckigs_unsynchronised_duration():
+    """Independent method: ruckig without synchronisation ends when the slowest joint's own
+    jerk-limited optimum does, which is the bound (seeded moves and limits)."""
+    ruckig = pytest.importorskip("ruckig")
+    from ctc.planners.improved.straight import joint_jerk_bound_s
+
+    rng = np.random.default_rng(17)
+    base = builtin_spec("table2")
+    for _ in range(20):
+        q = rng.uniform(-2.0, 2.0, (2, 6))
+        jerk = rng.uniform(1.0, 2000.0, 6)
+        inp = ruckig.InputParameter(6)
+        inp.current_position, inp.target_position = q[0].tolist(), q[1].tolist()
+        inp.max_velocity = base.velocity_max_rad_s.tolist()
+        inp.max_acceleration = base.acceleration_max_rad_s2.tolist()
+        inp.max_jerk = jerk.tolist()
+        inp.synchronization = ruckig.Synchronization.No
+        trajectory = ruckig.Trajectory(6)
+        ruckig.Ruckig(6).calculate(inp, trajectory)
+        assert joint_jerk_bound_s(q, base, jerk) == pytest.approx(trajectory.duration,
+                                                                  rel=1e-9)
