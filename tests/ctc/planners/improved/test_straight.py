@@ -117,3 +117,24 @@ def test_joint_jerk_bound_equals_ruckigs_unsynchronised_duration():
         ruckig.Ruckig(6).calculate(inp, trajectory)
         assert joint_jerk_bound_s(q, base, jerk) == pytest.approx(trajectory.duration,
                                                                   rel=1e-9)
+
+
+def test_under_eq9_the_straight_piece_is_no_slower_than_the_windowed_law():
+    """With derating the profile is conservative (Eq. 9 at its peak speed), so the windowed
+    law is tried too: the piece is never longer than the windowed one played at its scale."""
+    from ctc.planners.improved.config import ImprovedCtcConfig
+    from ctc.planners.improved.grid_retiming import GridRetimer
+    from ctc.planners.improved.piece import _attempt, plan_piece
+    from ctc.planners.improved.reference import ReferenceTask, reference_path
+
+    spec = builtin_spec("table2-derated").with_overrides(jerk_max_rad_s3=50.0)
+    q = random_move(3, spec).positions_rad
+    zero = np.zeros(6)
+    path, boundary = reference_path(ReferenceTask(q, zero, zero, zero, zero),
+                                    np.ones(1), np.empty((0, 6)))
+    retimer = GridRetimer(ImprovedCtcConfig(), "improved")
+    windowed = _attempt(retimer, path, boundary, spec, spec, None, exact_straight=False)
+    piece = plan_piece(retimer, path, boundary, spec, None)
+    assert piece.trajectory.duration_s <= windowed.factor * windowed.trajectory.duration_s \
+        * (1 + 1e-9)
+    assert verify(piece.trajectory, spec, require_rest=True).passed
