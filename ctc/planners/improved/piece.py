@@ -21,11 +21,16 @@ from ctc.errors import PlanningError
 from ctc.planners.base import PlanStatus
 from ctc.planners.improved.grid_retiming import GridRetimer
 from ctc.planners.improved.limits import tightened
+from ctc.planners.improved.local_repair import locally_tightened
 from ctc.planners.improved.path_range import check_path_range
-from ctc.planners.improved.retimed import Retimed, retime_path
+from ctc.planners.improved.retimed import Retimed, retime_path, retimed_on_rows
 from ctc.planners.improved.scales import critical_scales
 from ctc.topp.smoothing import compose_quintic, crossing_times
 from ur5e.model import UR5eModel
+
+# Overshoots below this fraction are left to the time scale: a retiming costs more than
+# the few microseconds per second of motion it could save.
+LOCAL_REPAIR_FROM = 5e-4
 
 
 @dataclass(frozen=True)
@@ -54,8 +59,7 @@ def plan_piece(retimer: GridRetimer, path: JointPath, boundary: dict[str, float]
     check_path_range(path, spec, retimer.planner)
     at_rest = all(boundary[k] == 0.0 for k in boundary)
     if at_rest:
-        attempt = _scaled_to_limits(retimer, path, boundary, spec, model)
-        rounds = 0
+        attempt, rounds = _scaled_to_limits(retimer, path, boundary, spec, model)
         # A uniform time scale f divides every critical scale by f exactly (velocity,
         # derated acceleration, jerk and torque alike): no recomputation is needed.
         final = {k: v / attempt.factor for k, v in attempt.scales.items()}
@@ -75,12 +79,45 @@ def plan_piece(retimer: GridRetimer, path: JointPath, boundary: dict[str, float]
 
 
 def _scaled_to_limits(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
-                      spec: ConstraintSpec, model: UR5eModel | None) -> _Attempt:
-    """Between rests: one retiming, played at the scale that touches its binding limit."""
-    attempt = _attempt(retimer, path, boundary, spec, spec, model)
+                      spec: ConstraintSpec, model: UR5eModel | None
+                      ) -> tuple[_Attempt, int]:
+    """Between rests: one retiming (tightened locally where its smoothing overshoots),
+    played at the scale that touches its binding limit; with the local rounds taken."""
+    attempt, rounds = _attempt(retimer, path, boundary, spec, spec, model), 0
+    if spec.jerk_max_rad_s3 is None:
+        attempt, rounds = _locally_repaired(retimer, path, attempt, spec, model)
+    elif attempt.retimed.exact_straight and spec.has_derating:
+        # The line's profile takes Eq. 9 at its peak speed throughout; the windowed law
+        # follows the derating with speed and can be faster: keep the faster.
+        windowed = _attempt(retimer, path, boundary, spec, spec, model, exact_straight=False)
+        if windowed.factor * windowed.trajectory.duration_s < \
+                attempt.factor * attempt.trajectory.duration_s:
+            attempt = windowed
     factor = attempt.factor * (1.0 + 1e-9)  # land just inside, not on, the binding limit
     return replace(attempt, trajectory=attempt.trajectory.time_scaled(factor),
-                   retimed=attempt.retimed.time_scaled(factor), factor=factor)
+                   retimed=attempt.retimed.time_scaled(factor), factor=factor), rounds
+
+
+def _locally_repaired(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
+                      spec: ConstraintSpec, model: UR5eModel | None
+                      ) -> tuple[_Attempt, int]:
+    """Up to ``local_repair_rounds`` local tightenings
+    (:mod:`ctc.planners.improved.local_repair`) while each makes the piece, played at its
+    critical scale, shorter; with their count."""
+    rounds = 0
+    for _ in range(retimer.config.local_repair_rounds):
+        if attempt.factor <= 1.0 + LOCAL_REPAIR_FROM:
+            break
+        rows = locally_tightened(attempt.trajectory, attempt.retimed, spec)
+        if rows is None:
+            break
+        retried = _measured(retimer, path, retimed_on_rows(retimer, attempt.retimed, rows),
+                            spec, model)
+        if retried.factor * retried.trajectory.duration_s >= \
+                attempt.factor * attempt.trajectory.duration_s:
+            break
+        attempt, rounds = retried, rounds + 1
+    return attempt, rounds
 
 
 def _repaired(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
@@ -112,9 +149,15 @@ def knot_spacing(configured_s: float, retimed: Retimed) -> float:
 
 def _attempt(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
              planning: ConstraintSpec, spec: ConstraintSpec,
-             model: UR5eModel | None) -> _Attempt:
+             model: UR5eModel | None, exact_straight: bool = True) -> _Attempt:
     """The piece retimed under ``planning``, composed, and measured against ``spec``."""
-    retimed = retime_path(retimer, path, boundary, planning, model)
+    retimed = retime_path(retimer, path, boundary, planning, model, exact_straight)
+    return _measured(retimer, path, retimed, spec, model)
+
+
+def _measured(retimer: GridRetimer, path: JointPath, retimed: Retimed, spec: ConstraintSpec,
+              model: UR5eModel | None) -> _Attempt:
+    """A retimed piece composed and measured against ``spec``."""
     waypoint_sigma = retimed.arc.sigma(path.waypoint_s[1:-1])
     trajectory = compose_quintic(retimed.arc.geometry, retimed.law,
                                  knot_spacing(retimer.config.knot_spacing_s, retimed),

@@ -14,10 +14,16 @@ from ctc.core.path import ArcLength, JointPath
 from ctc.core.spec import ConstraintSpec
 from ctc.errors import PlanningError
 from ctc.planners.base import PlanStatus
-from ctc.planners.improved.grid_retiming import GridRetimer, SpeedCap
+from ctc.planners.improved.grid_retiming import GridRetimer, Prepared, SpeedCap
 from ctc.planners.improved.jerk import jerk_window
+from ctc.planners.improved.straight import straight_jerk_law
 from ctc.topp.retiming import PathRows, TimeOptimalLaw
-from ctc.topp.smoothing import PolynomialTimeLaw, box_filtered, time_law_from_grid
+from ctc.topp.smoothing import (
+    BoundaryMotion,
+    PolynomialTimeLaw,
+    box_filtered,
+    time_law_from_grid,
+)
 from ur5e.model import UR5eModel
 
 
@@ -36,6 +42,7 @@ class Retimed:
     window_s: float
     dwell_caps: int
     time_scale: float = 1.0
+    exact_straight: bool = False  # the closed-form jerk-limited law of a straight line
 
     def time_scaled(self, factor: float) -> Retimed:
         return replace(self, time_scale=self.time_scale * factor)
@@ -74,8 +81,20 @@ def _refuse_unbounded_duration(retimer: GridRetimer, duration_s: float,
 
 
 def retime_path(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
-                spec: ConstraintSpec, model: UR5eModel | None) -> Retimed:
-    """Time-optimal law along ``path`` in arc length, made smooth (and jerk-limited)."""
+                spec: ConstraintSpec, model: UR5eModel | None,
+                exact_straight: bool = True) -> Retimed:
+    """Time-optimal law along ``path`` in arc length, made smooth (and jerk-limited).
+
+    With a jerk limit, a straight path between rests gets the closed-form jerk-limited
+    optimum (:mod:`ctc.planners.improved.straight`) instead of an averaging window
+    (unless ``exact_straight`` is False).
+    """
+    if exact_straight and spec.jerk_max_rad_s3 is not None \
+            and all(v == 0.0 for v in boundary.values()):
+        straight = _straight_retimed(retimer, path, boundary, spec, model,
+                                     spec.jerk_max_rad_s3)
+        if straight is not None:
+            return straight
     window = retimer.config.smoothing_window_s
     caps: tuple[SpeedCap, ...] = ()
     curvature_cap: tuple[np.ndarray, np.ndarray] | None = None
@@ -92,3 +111,28 @@ def retime_path(retimer: GridRetimer, path: JointPath, boundary: dict[str, float
                        prepared.end.acceleration)
     _refuse_unbounded_duration(retimer, float(law.duration_s), spec)
     return Retimed(prepared.arc, law, prepared.rows, grid, window, len(caps))
+
+
+def _straight_retimed(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
+                      spec: ConstraintSpec, model: UR5eModel | None,
+                      jerk_max_rad_s3: np.ndarray) -> Retimed | None:
+    """The straight path's exact jerk-limited law under ``jerk_max_rad_s3`` (n,)
+    [rad/s^3] (None when the path is not straight)."""
+    prepared = retimer.prepare(path, boundary, spec, model, 0.0)
+    law = straight_jerk_law(prepared, spec, jerk_max_rad_s3)
+    if law is None:
+        return None
+    # The grid solution stays the record of the raw (jerk-free) optimum and tells the torque
+    # scale where the torque runs close to its limit.
+    return Retimed(prepared.arc, law, prepared.rows, retimer.solve(prepared), 0.0, 0,
+                   exact_straight=True)
+
+
+def retimed_on_rows(retimer: GridRetimer, retimed: Retimed, rows: PathRows) -> Retimed:
+    """A piece between rests retimed again on its own grid with (tightened) ``rows``,
+    smoothed with the same window (no jerk limit: no dwell or curvature caps)."""
+    rest = BoundaryMotion()
+    prepared = Prepared(retimed.arc, rest, rest, rows, 0.0, 0.0)
+    grid = retimer.solve(prepared)
+    law = box_filtered(time_law_from_grid(grid), retimed.window_s)
+    return Retimed(retimed.arc, law, rows, grid, retimed.window_s, 0)
