@@ -161,11 +161,17 @@ def test_random_bytes_as_spec_and_waypoints_raise_only_toolkit_errors(examples):
 # -- random structures -----------------------------------------------------------------------
 JSON_SCALARS = (st.none() | st.booleans() | st.integers() | st.integers(-10**400, 10**400)
                 | st.floats(allow_nan=False, allow_infinity=False) | st.text(max_size=8))
-JSON_VALUES = st.recursive(JSON_SCALARS, lambda inner: st.lists(inner, max_size=4)
-                           | st.dictionaries(st.text(max_size=6), inner, max_size=4),
-                           max_leaves=20)
+def _containers(inner: st.SearchStrategy) -> st.SearchStrategy:
+    return st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=6), inner, max_size=4)
+
+
+def _lists(inner: st.SearchStrategy) -> st.SearchStrategy:
+    return st.lists(inner, max_size=4)
+
+
+JSON_VALUES = st.recursive(JSON_SCALARS, _containers, max_leaves=20)
 NUMBER_ARRAYS = st.recursive(st.floats(allow_nan=False) | st.integers(-10**400, 10**400),
-                             lambda inner: st.lists(inner, max_size=4), max_leaves=40)
+                             _lists, max_leaves=40)
 TRAJECTORY_LIKE = st.fixed_dictionaries(
     {"format": st.just(JSON_FORMAT) | JSON_VALUES, "breaks_s": NUMBER_ARRAYS | JSON_VALUES,
      "coefficients": NUMBER_ARRAYS | JSON_VALUES},
