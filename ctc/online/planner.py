@@ -330,7 +330,10 @@ class OnlinePlanner:
     def _take(self, outcome: StageOutcome, t_s: float, acc: np.ndarray) -> ReplanRecord:
         job, stage = outcome.job, outcome.stage
         if isinstance(self._executor, ThreadExecutor) and math.isfinite(outcome.ready_s):
-            self._seen_ready_s[stage.plan] = outcome.ready_s  # wall time sets the next leads
+            # wall time sets the next leads: the first stage's from the submission, a later
+            # one's its own (it starts when the one before is taken)
+            first = stage is job.stages[0]
+            self._seen_ready_s[stage.plan] = outcome.ready_s if first else outcome.compute_s
         if not outcome.succeeded:
             self._job = None
             if stage.plan is PlanInUse.CRITICAL_REFERENCE:
@@ -343,6 +346,8 @@ class OnlinePlanner:
                                         "its switch instant", acc, outcome)
         assert outcome.scaling is not None
         self._use(outcome.scaling, outcome.waypoints_rad, outcome.pass_s, stage.plan)
+        job.parked.clear()  # the worker goes on with the next stage (a thread)
+        job.installed.set()
         self._late_factor = 1.0
         self._retries = 0
         if stage is job.stages[-1]:

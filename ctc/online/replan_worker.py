@@ -72,7 +72,9 @@ class Stage:
 class ReplanJob:
     """A replan to ``target_rad`` (N, n) under ``spec`` with the limits ``limits_rad_s2``
     (n,) held from the event to the switch; ``cancelled`` is set by the loop when the job
-    is no longer wanted (a later target)."""
+    is no longer wanted (a later target, a late or stale plan), ``installed`` when it took
+    a stage's plan (a thread starts the next stage only then, so no work is spent on a
+    stage whose origin never ran); ``submitted_s`` the wall time it was submitted."""
 
     number: int
     trigger: ReplanTrigger
@@ -83,6 +85,9 @@ class ReplanJob:
     spec: ConstraintSpec
     limits_rad_s2: np.ndarray
     cancelled: threading.Event = field(default_factory=threading.Event)
+    installed: threading.Event = field(default_factory=threading.Event)
+    parked: threading.Event = field(default_factory=threading.Event)
+    submitted_s: float = field(default_factory=time.perf_counter)
 
 
 @dataclass(frozen=True)
@@ -135,16 +140,25 @@ class StageComputer:
             return origin
         return replace(origin, scaling=self.private_copy(origin.scaling), live=False)
 
-    def run(self, job: ReplanJob, publish: Callable[[StageOutcome], None]) -> None:
-        """Every stage of ``job`` in order, each published when done; a failed stage ends
-        the job (the later ones would start from its plan)."""
+    def run(self, job: ReplanJob, publish: Callable[[StageOutcome], None],
+            wait_for_install: bool = False) -> None:
+        """Every stage of ``job`` in order, each published when done (``ready_s`` from the
+        job's submission); a failed stage ends the job (the later ones would start from its
+        plan). With ``wait_for_install`` a later stage starts only once the loop took the
+        one before (or gives up when the job is cancelled)."""
         origin = self.frozen(job.origin)
-        started = time.perf_counter()
-        for stage in job.stages:
+        for i, stage in enumerate(job.stages):
+            if i and wait_for_install:
+                job.parked.set()
+                while not job.installed.wait(0.001):
+                    if job.cancelled.is_set():
+                        return
+                job.installed.clear()
+                job.parked.clear()
             if job.cancelled.is_set():
                 return
             outcome, origin = self._stage(job, stage, origin)
-            publish(replace(outcome, ready_s=time.perf_counter() - started))
+            publish(replace(outcome, ready_s=time.perf_counter() - job.submitted_s))
             if not outcome.succeeded:
                 return
 
@@ -277,11 +291,12 @@ class ThreadExecutor:
         self.computer = computer
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="ctc-replan")
         self._done: deque[StageOutcome] = deque()
-        self._futures: list[Future[None]] = []
+        self._futures: list[tuple[Future[None], ReplanJob]] = []
 
     def submit(self, job: ReplanJob) -> None:
-        self._futures = [f for f in self._futures if not f.done()]
-        self._futures.append(self._pool.submit(self.computer.run, job, self._done.append))
+        self._futures = [(f, j) for f, j in self._futures if not f.done()]
+        self._futures.append((self._pool.submit(self.computer.run, job, self._done.append,
+                                                True), job))
 
     def freeze(self) -> None:
         """Nothing to do: a job's filter is copied when it is submitted."""
@@ -296,10 +311,16 @@ class ThreadExecutor:
         return out
 
     def wait(self, timeout_s: float = 10.0) -> None:
-        """Block until every submitted job is done (tests and shutdown)."""
+        """Block until every submitted job is done or waits for the loop to take a stage
+        (tests); TimeoutError after ``timeout_s``."""
         deadline = time.perf_counter() + timeout_s
-        for f in list(self._futures):
-            f.result(timeout=max(deadline - time.perf_counter(), 0.0))
+        for f, job in list(self._futures):
+            while not (f.done() or job.parked.is_set() or job.cancelled.is_set()):
+                if time.perf_counter() > deadline:
+                    raise TimeoutError(f"replan job {job.number} still running")
+                time.sleep(0.0005)
+            if f.done():
+                f.result()
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
