@@ -17,23 +17,15 @@ slopes at the inner knots as waypoint velocities, both timed over the heuristic'
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
 
 import numpy as np
 
 from ctc.core import polynomial
-from ctc.core.path import JointPath, SplineBoundary, spline_path
+from ctc.core.path import JointPath, SplineBoundary, SplineKnots, knot_positions, spline_path
 from ctc.core.spec import ConstraintSpec
 from ctc.planners.improved.path_range import path_range_excess
 
 TANGENT_EPS = 1e-12
-
-
-class KnotSpacing(Enum):
-    """Where a spline puts its waypoints along its parameter."""
-
-    UNIFORM = "uniform"
-    CHORD = "chord"
 
 
 @dataclass(frozen=True, eq=False)
@@ -43,15 +35,6 @@ class SplineCandidate:
     label: str
     spline: JointPath
     path: JointPath
-
-
-def knot_positions(waypoints_rad: np.ndarray, spacing: KnotSpacing) -> np.ndarray:
-    """Knots (N,) in [0, 1]: uniform, or by cumulative chord length between waypoints."""
-    q = np.asarray(waypoints_rad, dtype=float)
-    if spacing is KnotSpacing.UNIFORM:
-        return np.linspace(0.0, 1.0, q.shape[0])
-    chords = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
-    return chords / chords[-1]
 
 
 def spline_candidates(waypoints_rad: np.ndarray, spec: ConstraintSpec
@@ -65,7 +48,7 @@ def spline_candidates(waypoints_rad: np.ndarray, spec: ConstraintSpec
         return ()
     out = []
     for boundary in (SplineBoundary.CLAMPED, SplineBoundary.NOT_A_KNOT):
-        for spacing in KnotSpacing:
+        for spacing in SplineKnots:
             spline = spline_path(q, boundary, knot_positions(q, spacing))
             out.append(SplineCandidate(f"{boundary.value} spline, {spacing.value} knots",
                                        spline, _inside_regular_ended(spline, spec)))

@@ -5,13 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ctc.core.path import SplineBoundary, spline_path
+from ctc.core.path import SplineBoundary, SplineKnots, knot_positions, spline_path
 from ctc.core.problem import PlanningProblem
 from ctc.core.spec import builtin_spec
 from ctc.core.waypoints import Waypoints
 from ctc.planners.improved.candidates import (
-    KnotSpacing,
-    knot_positions,
     regular_ended,
     spline_candidates,
 )
@@ -30,15 +28,15 @@ def _waypoints(seed: int, count: int) -> np.ndarray:
 def test_chord_knots_follow_the_chord_lengths():
     """Chord knots are the cumulative distances between waypoints, normalised."""
     q = np.array([[0.0, 0.0], [3.0, 4.0], [3.0, 5.0]])
-    np.testing.assert_allclose(knot_positions(q, KnotSpacing.CHORD), [0.0, 5 / 6, 1.0])
-    np.testing.assert_allclose(knot_positions(q, KnotSpacing.UNIFORM), [0.0, 0.5, 1.0])
+    np.testing.assert_allclose(knot_positions(q, SplineKnots.CHORD), [0.0, 5 / 6, 1.0])
+    np.testing.assert_allclose(knot_positions(q, SplineKnots.UNIFORM), [0.0, 0.5, 1.0])
 
 
 def test_regular_ends_keep_the_inner_spline_and_every_waypoint():
     """A clamped spline's regular-ended path equals the spline on the inner segments, passes
     every waypoint, is C2 at every knot and has a nonzero tangent at both ends."""
     q = _waypoints(7, 5)
-    spline = spline_path(q, SplineBoundary.CLAMPED, knot_positions(q, KnotSpacing.CHORD))
+    spline = spline_path(q, SplineBoundary.CLAMPED, knot_positions(q, SplineKnots.CHORD))
     path = regular_ended(spline)
     s = spline.breaks
     inner = np.linspace(s[1], s[-2], 50)

@@ -6,9 +6,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from ctc.core.path import SplineBoundary, spline_path
+from ctc.core.path import SplineBoundary, SplineKnots, knot_positions, spline_path
 from ctc.core.spec import builtin_spec
-from ctc.planners.improved.candidates import KnotSpacing, knot_positions, regular_ended
+from ctc.planners.improved.candidates import regular_ended
 from ctc.planners.improved.config import ImprovedCtcConfig
 from ctc.planners.improved.grid_retiming import GridRetimer
 from ctc.planners.improved.local_repair import locally_tightened, segment_slowdowns
@@ -24,7 +24,7 @@ def _curved_piece():
     lo, hi = spec.position_min_rad, spec.position_max_rad
     q = lo + (hi - lo) * rng.uniform(0.2, 0.8, (6, 6))
     path = regular_ended(spline_path(q, SplineBoundary.CLAMPED,
-                                     knot_positions(q, KnotSpacing.UNIFORM)))
+                                     knot_positions(q, SplineKnots.UNIFORM)))
     return spec, path, GridRetimer(ImprovedCtcConfig(), "improved")
 
 
