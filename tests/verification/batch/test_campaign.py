@@ -7,13 +7,14 @@ import json
 
 import pytest
 
-from ctc.errors import InputFileError
+from ctc.errors import InputFileError, PlanningError
+from ctc.planners.base import PlanStatus
 from tests.helpers.cli import run_ctc
 from tests.verification.batch.conftest import SMALL, deterministic_records
 from verification.batch import runner
 from verification.batch.campaign import run_campaign
 from verification.batch.local_pool import LocalEngine
-from verification.batch.tasks import task_seed
+from verification.batch.tasks import CampaignTask, task_seed
 
 
 def _args(out, *extra: str) -> list[str]:
@@ -21,10 +22,10 @@ def _args(out, *extra: str) -> list[str]:
             "--waypoints-max", "3", "--near-limits", "0.5", "--out", str(out), *extra]
 
 
-def test_reference_campaign_plans_within_limits_and_records_refusals(small_campaign):
-    """Six tasks, some near the limits: each planned one passes exact verification with a
-    lower bound no longer than its duration; each refused one says why (here a near-limit
-    path that leaves a position range) and has no duration."""
+def test_reference_campaign_plans_every_task_within_limits(small_campaign):
+    """Six tasks, some near the limits: none is refused (their waypoints are inside the
+    range), each passes exact verification with a lower bound no longer than its
+    duration."""
     assert len(small_campaign) == SMALL.tasks
     assert {r["index"] for r in small_campaign.values()} == set(range(SMALL.tasks))
     for record in small_campaign.values():
@@ -35,7 +36,23 @@ def test_reference_campaign_plans_within_limits_and_records_refusals(small_campa
         assert record["lower_bound_s"] <= record["duration_s"] * (1 + 1e-9)
         assert record["worst_violation"] is None
     assert any(r["near_limits"] for r in small_campaign.values())
-    assert any(r["status"] == "refused" for r in small_campaign.values())
+    assert not any(r["status"] == "refused" for r in small_campaign.values())
+
+
+def test_a_refused_task_is_recorded_with_its_reason_and_no_duration():
+    """A planner's PlanningError becomes a refused record carrying the planner's message,
+    no duration and no verdict (counted, not a crash)."""
+    task_runner = runner.TaskRunner(SMALL)
+
+    def refuse(problem):
+        raise PlanningError("the limits cannot be met along the path", planner="improved",
+                            status=PlanStatus.INFEASIBLE)
+
+    task_runner.planner.plan = refuse  # type: ignore[method-assign]
+    record = task_runner.run(CampaignTask(0, task_seed(SMALL.seed, 0))).to_dict()
+    assert record["status"] == "refused"
+    assert "the limits cannot be met along the path" in record["reason"]
+    assert record["duration_s"] is None and record["verdict"] is None
 
 
 def _planned_line(records: dict[int, dict]) -> str:

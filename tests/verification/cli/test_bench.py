@@ -35,7 +35,10 @@ def _check_bench_json(data: dict, label: str) -> None:
         assert p["lower_bound"]["duration_s"] > 0.0
         for r in p["runs"]:
             if r["status"] == "success":
-                assert r["timing"]["repeats"] >= 1 and r["verification"] is not None
+                # the user-spline chooser is verified but deliberately untimed
+                untimed = r["planner"] == "toppra-user-1000"
+                assert untimed or r["timing"]["repeats"] >= 1, r["planner"]
+                assert r["verification"] is not None, r["planner"]
     t1 = next(p for p in data["problems"] if p["name"] == "table1/table2")
     assert t1["lower_bound"]["duration_s"] == pytest.approx(1.000255, abs=1e-6)
     variables = {(s["planner"], s["variable"]) for s in data["scaling"]}
@@ -51,7 +54,8 @@ def test_quick_bench_with_tiny_counts_writes_valid_json_and_a_plot(tmp_path, cap
     tiny = BenchConfig(label="quick", table1_repeats=1, random_tasks=0, random_repeats=1,
                        single_moves=1, single_repeats=1, ruckig_repeats=5,
                        waypoint_counts=(2, 3), grid_intervals=(20, 40), scaling_repeats=1,
-                       verify_samples=2000, verify_segments=200, verify_repeats=1)
+                       verify_samples=2000, verify_segments=200, verify_repeats=1,
+                           campaign_tasks=0)
     monkeypatch.setattr(BenchConfig, "quick", classmethod(lambda cls: tiny))
     data, _, png = _run_quick(tmp_path, capsys)
     _check_bench_json(data, "quick")
