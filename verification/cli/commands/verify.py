@@ -104,6 +104,7 @@ def _run_one(args: argparse.Namespace) -> int:
                              f"{fmt.value}", path=args.file)
     signal = RtdeSignal(args.signal or "target")
     parts = opened.parts(signal, ReadOptions(topic=args.topic, joint_order=spec.joint_names))
+    del opened  # its text is as large as the file: free it before the checks run
     waypoints = load_waypoints(args.waypoints) if args.waypoints else None
     reports = []
     for part in parts:
