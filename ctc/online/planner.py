@@ -41,7 +41,6 @@ import numpy as np
 
 from ctc.core.spec import ConstraintSpec
 from ctc.core.trajectory import JointTrajectory
-from ctc.errors import PlanningError
 from ctc.online.config import (
     LimitReplan,
     OnlineConfig,
@@ -64,11 +63,12 @@ from ctc.online.replan_worker import (
     StageComputer,
     StageOutcome,
     ThreadExecutor,
+    require_viable_start,
 )
 from ctc.online.replanning import ReferenceBuilder, waypoint_pass_times
 from ctc.online.scaling_filter.config import FilterStatus
 from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
-from ctc.planners.base import Planner, PlanStatus
+from ctc.planners.base import Planner
 from ctc.planners.improved.search import ReferenceSeed
 from ur5e.errors import ToolkitError
 from ur5e.model import UR5eModel, load_model
@@ -156,13 +156,7 @@ class OnlinePlanner:
         self._target = np.array(target_waypoints_rad, dtype=float)
         scaling = AdaptiveScalingFilter(trajectory, self.planning_spec(), self.config.filter,
                                         model=self.model, initial_rate=1.0)
-        if not scaling.start_viable:
-            raise PlanningError(
-                "the installed trajectory cannot be followed: its start lies outside its "
-                "controllable set under the limits in use",
-                planner=str(trajectory.metadata.get("planner", "reference")),
-                status=PlanStatus.INFEASIBLE,
-                details={"capacity_b": scaling.capacity_b(scaling.sigma)})
+        require_viable_start(scaling, trajectory, "the installed trajectory cannot be followed")
         self._use(scaling, self._target, waypoint_pass_times(
             trajectory, self._target, self.config.period_s), PlanInUse.RUNNING)
 

@@ -41,6 +41,22 @@ from ur5e.model import UR5eModel
 State = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
+
+def require_viable_start(scaling: AdaptiveScalingFilter, trajectory: JointTrajectory,
+                         what: str) -> None:
+    """Raise :class:`PlanningError` (INFEASIBLE, with the filter's capacity) when the
+    filter's start lies outside its controllable set; ``what`` opens the message."""
+    if scaling.start_viable:
+        return
+    from ctc.errors import PlanningError
+    from ctc.planners.base import PlanStatus
+
+    raise PlanningError(
+        f"{what}: its start lies outside its controllable set under the limits in use",
+        planner=str(trajectory.metadata.get("planner", "reference")),
+        status=PlanStatus.INFEASIBLE,
+        details={"capacity_b": scaling.capacity_b(scaling.sigma)})
+
 @dataclass(frozen=True)
 class Origin:
     """Where a job starts: a private copy of the running filter whose next ``step()``
@@ -208,16 +224,8 @@ class StageComputer:
         filter_config = self.config.filter if rate_max == self.config.filter.rate_max \
             else replace(self.config.filter, rate_max=rate_max)
         scaling = AdaptiveScalingFilter(trajectory, spec, filter_config, model=self.model)
-        if not scaling.start_viable:
-            from ctc.errors import PlanningError
-            from ctc.planners.base import PlanStatus
-
-            raise PlanningError(
-                "the new reference cannot be followed from the predicted state: its start "
-                "lies outside its controllable set under the limits in use",
-                planner=str(trajectory.metadata.get("planner", "reference")),
-                status=PlanStatus.INFEASIBLE,
-                details={"capacity_b": scaling.capacity_b(scaling.sigma)})
+        require_viable_start(scaling, trajectory,
+                             "the new reference cannot be followed from the predicted state")
         return scaling
 
 
