@@ -326,22 +326,12 @@ class UR5eModel:
         """:meth:`path_torque_coefficients` at K path points at once.
 
         Inputs (K, 6) [rad], [rad/unit], [rad/unit^2], already validated by the caller (this
-        is the planners' hot path); returns three (K, 6) arrays [N m per unit].
+        is the planners' hot path); returns three (K, 6) arrays [N m per unit]. One Drake
+        loop (:meth:`path_dynamics_terms_batch`), then m = M q' and c = M q'' + bias batched.
         """
-        plant, context = self.plant, self._context
-        K = q.shape[0]
-        m = np.empty((K, NUM_JOINTS))
-        c = np.empty((K, NUM_JOINTS))
-        g = np.empty((K, NUM_JOINTS))
-        state = np.empty(2 * NUM_JOINTS)
-        for k in range(K):
-            state[:NUM_JOINTS] = q[k]
-            state[NUM_JOINTS:] = dq_ds[k]
-            plant.SetPositionsAndVelocities(context, state)
-            M = plant.CalcMassMatrix(context)
-            m[k] = M @ dq_ds[k]
-            c[k] = M @ d2q_ds2[k] + plant.CalcBiasTerm(context)
-            g[k] = -plant.CalcGravityGeneralizedForces(context)
+        M, bias, g = self.path_dynamics_terms_batch(q, dq_ds)
+        m = np.einsum("kij,kj->ki", M, dq_ds)
+        c = np.einsum("kij,kj->ki", M, d2q_ds2) + bias
         return m, c, g
 
     def inverse_dynamics_batch(

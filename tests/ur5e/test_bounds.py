@@ -30,13 +30,13 @@ def test_torque_bounds_hold_on_random_states(model_cache: ModelCache, payload_kg
     assert np.max(np.abs(g) / bounds.gravity_abs_Nm[None]) > 0.3
 
 
-def test_dynamics_terms_rebuild_torque_coefficients(ur5e_model) -> None:
-    """m = M q', c = M q'' + bias from the cached terms equal the batch coefficients."""
+def test_batch_torque_coefficients_reassemble_inverse_dynamics(ur5e_model) -> None:
+    """m sdd + c sd^2 + g from the one-loop batch equals Drake's inverse dynamics at K points."""
     rng = np.random.default_rng(4)
     q, dq, ddq = (rng.standard_normal((20, 6)) for _ in range(3))
-    M, bias, g = ur5e_model.path_dynamics_terms_batch(q, dq)
-    m, c, g_ref = ur5e_model.path_torque_coefficients_batch(q, dq, ddq)
-    np.testing.assert_allclose(np.einsum("kij,kj->ki", M, dq), m, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(np.einsum("kij,kj->ki", M, ddq) + bias, c, rtol=1e-12,
-                               atol=1e-12)
-    np.testing.assert_array_equal(g, g_ref)
+    sd, sdd = rng.uniform(0.1, 2.0, (20, 1)), rng.uniform(-3.0, 3.0, (20, 1))
+    m, c, g = ur5e_model.path_torque_coefficients_batch(q, dq, ddq)
+    tau = ur5e_model.inverse_dynamics_batch(q, dq * sd, dq * sdd + ddq * sd**2)
+    np.testing.assert_allclose(m * sdd + c * sd**2 + g, tau, rtol=1e-10, atol=1e-9)
+    M, bias, g_terms = ur5e_model.path_dynamics_terms_batch(q, dq)
+    np.testing.assert_array_equal(g, g_terms)
