@@ -19,6 +19,7 @@ from ctc.planners.improved.boundary import arc_boundary
 from ctc.planners.improved.config import ImprovedCtcConfig
 from ctc.planners.improved.grid import curvature_adapted_grid
 from ctc.planners.improved.limits import torque_margin
+from ctc.planners.improved.path_memo import PathMemo
 from ctc.topp.retiming import PathRows, TimeOptimalLaw, constraint_rows, time_optimal_grid
 from ctc.topp.smoothing import BoundaryMotion, window_offsets
 from ctc.topp.torque_rows import PathDynamicsCache
@@ -32,6 +33,22 @@ class SpeedCap:
     sigma_lo: float
     sigma_hi: float
     b_max: float
+
+
+@dataclass(frozen=True)
+class GridGeometry:
+    """A path's retiming grid sigma (N+1,) [rad] with q, q_sigma, q_sigma_sigma on it
+    (each (N+1, n), read-only), its boundary motion and the raw law's end speeds."""
+
+    arc: ArcLength
+    start: BoundaryMotion
+    end: BoundaryMotion
+    sigma: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+    speed_0: float
+    speed_e: float
 
 
 @dataclass(frozen=True)
@@ -56,6 +73,8 @@ class GridRetimer:
         # Drake's terms per path point, reused while this retimer lives (one plan, or a
         # caller's sequence of replans that passes its own cache)
         self.dynamics_cache = dynamics_cache or PathDynamicsCache()
+        # arc length, grids and range checks of the paths met in this plan, by content
+        self.memo = PathMemo()
 
     def prepare(self, path: JointPath, boundary: dict[str, float], spec: ConstraintSpec,
                 model: UR5eModel | None, window_s: float,
@@ -64,9 +83,26 @@ class GridRetimer:
 
         ``intervals`` overrides the configured grid size (e.g. the coarse selection grid);
         the turning per added grid point is then coarsened in the same proportion, so the
-        coarse grid is the fine one thinned evenly, not the fine one's bends alone.
+        coarse grid is the fine one thinned evenly, not the fine one's bends alone. The
+        geometry on the grid is looked up in :attr:`memo` for a path met before.
         """
-        arc = ArcLength(path)
+        count = intervals or self.config.grid_intervals
+        geometry = self.memo.get(
+            "grid", path, (tuple(sorted(boundary.items())), float(window_s), count),
+            lambda: self._grid_geometry(path, boundary, window_s, count))
+        # without the arm's model there are no torque rows, so no margin to apply
+        planning = spec if model is None else torque_margin(spec,
+                                                             self.config.torque_utilisation)
+        rows = constraint_rows(geometry.sigma, geometry.q, geometry.dq, geometry.ddq, planning,
+                               model, torque_rows_from=self.config.torque_dense_from,
+                               dynamics_cache=self.dynamics_cache)
+        return Prepared(geometry.arc, geometry.start, geometry.end, rows,
+                        geometry.speed_0**2, geometry.speed_e**2)
+
+    def _grid_geometry(self, path: JointPath, boundary: dict[str, float], window_s: float,
+                       count: int) -> GridGeometry:
+        """The path's grid in arc length and q, q_sigma, q_sigma_sigma on it."""
+        arc = self.memo.arc_length(path)
         start, end = arc_boundary(path, boundary)
         sigma_0, speed_0, sigma_e, speed_e = window_offsets(window_s, start, end, arc.total)
         if not 0.0 <= sigma_0 < sigma_e <= arc.total:
@@ -75,17 +111,12 @@ class GridRetimer:
                 planner=self.planner, status=PlanStatus.INFEASIBLE,
                 details={"sigma_start": sigma_0, "sigma_end": sigma_e})
         fine = self.config.grid_intervals
-        count = intervals or fine
         sigma = curvature_adapted_grid(arc, sigma_0, sigma_e, count,
                                        self.config.grid_turn_rad * fine / count)
         q, dq, ddq = arc.geometry(sigma)
-        # without the arm's model there are no torque rows, so no margin to apply
-        planning = spec if model is None else torque_margin(spec,
-                                                             self.config.torque_utilisation)
-        rows = constraint_rows(sigma, q, dq, ddq, planning, model,
-                               torque_rows_from=self.config.torque_dense_from,
-                               dynamics_cache=self.dynamics_cache)
-        return Prepared(arc, start, end, rows, speed_0**2, speed_e**2)
+        for x in (sigma, q, dq, ddq):
+            x.flags.writeable = False
+        return GridGeometry(arc, start, end, sigma, q, dq, ddq, speed_0, speed_e)
 
     def solve(self, prepared: Prepared, caps: tuple[SpeedCap, ...] = (),
               pointwise_cap: np.ndarray | None = None) -> TimeOptimalLaw:

@@ -27,6 +27,7 @@ from ctc.core.path import JointPath, path_from_hermite
 from ctc.core.spec import ConstraintSpec
 from ctc.errors import PlanningError
 from ctc.planners.base import PlanStatus
+from ctc.planners.improved.path_memo import PathMemo
 from ctc.topp.feasibility import polynomial_range
 
 Piece = tuple[JointPath, dict[str, float]]
@@ -41,14 +42,24 @@ def _segment_excess(path: JointPath, spec: ConstraintSpec) -> np.ndarray:
                       q_hi - spec.position_max_rad[None, :])
 
 
-def path_range_excess(path: JointPath, spec: ConstraintSpec) -> float:
+def _memo_excess(path: JointPath, spec: ConstraintSpec, memo: PathMemo | None) -> np.ndarray:
+    """:func:`_segment_excess`, looked up in ``memo`` for a path (and range) met before."""
+    if memo is None:
+        return _segment_excess(path, spec)
+    limits = (spec.position_min_rad.tobytes(), spec.position_max_rad.tobytes())
+    return memo.get("range", path, limits, lambda: _segment_excess(path, spec))
+
+
+def path_range_excess(path: JointPath, spec: ConstraintSpec,
+                      memo: PathMemo | None = None) -> float:
     """How far [rad] the path leaves the position range at worst (<= 0 inside)."""
-    return float(np.max(_segment_excess(path, spec)))
+    return float(np.max(_memo_excess(path, spec, memo)))
 
 
-def check_path_range(path: JointPath, spec: ConstraintSpec, planner: str) -> None:
+def check_path_range(path: JointPath, spec: ConstraintSpec, planner: str,
+                     memo: PathMemo | None = None) -> None:
     """Raise :class:`PlanningError` naming joint and segment where the path leaves the range."""
-    worst = _segment_excess(path, spec)
+    worst = _memo_excess(path, spec, memo)
     if np.max(worst) > spec.tolerance.position_rad:
         seg, joint = np.unravel_index(int(np.argmax(worst)), worst.shape)
         raise PlanningError(
@@ -137,7 +148,7 @@ def _split_at_stops(s: np.ndarray, q: np.ndarray, v: np.ndarray, a: np.ndarray,
 
 
 def keep_inside_range(path: JointPath, boundary: dict[str, float], spec: ConstraintSpec,
-                      planner: str) -> list[Piece]:
+                      planner: str, memo: PathMemo | None = None) -> list[Piece]:
     """``path`` (a C2 quintic through waypoints at its breaks) as pieces inside the range.
 
     A path inside the range is returned unchanged. Otherwise the offending joints' slopes
@@ -146,9 +157,10 @@ def keep_inside_range(path: JointPath, boundary: dict[str, float], spec: Constra
     (the waypoint derivatives are shared by both adjacent segments). Where the arm has
     to stop at an interior waypoint the path is split there. Raises
     :class:`PlanningError` (INFEASIBLE, naming joint and segment) only when a stated
-    moving or accelerating boundary state leaves no path inside.
+    moving or accelerating boundary state leaves no path inside. ``memo`` keeps the range
+    check of a path met before.
     """
-    if path_range_excess(path, spec) <= spec.tolerance.position_rad:
+    if path_range_excess(path, spec, memo) <= spec.tolerance.position_rad:
         return [(path, boundary)]
     s = path.breaks
     q, v, a = (path.evaluate(s, order) for order in (0, 1, 2))

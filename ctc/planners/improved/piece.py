@@ -56,7 +56,7 @@ class _Attempt:
 def plan_piece(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
                spec: ConstraintSpec, model: UR5eModel | None) -> PieceResult:
     """Retime, smooth and compose one stop-free piece, then make it touch its limits."""
-    check_path_range(path, spec, retimer.planner)
+    check_path_range(path, spec, retimer.planner, retimer.memo)
     at_rest = all(boundary[k] == 0.0 for k in boundary)
     if at_rest:
         attempt, rounds = _scaled_to_limits(retimer, path, boundary, spec, model)

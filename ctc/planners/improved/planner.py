@@ -167,7 +167,7 @@ class ImprovedCtcPlanner(Planner):
         search = search_reference(task, spec, self.config, retimer, model, warm_start)
         searched = reference_pieces(task, search.chosen)
         pieces = [kept for path, boundary in searched
-                  for kept in keep_inside_range(path, boundary, spec, self.name)]
+                  for kept in keep_inside_range(path, boundary, spec, self.name, retimer.memo)]
         figures: dict[str, object] = {
             "path": (search.chosen.label if search.chosen.path is not None
                      else f"reference ({search.chosen.label})"),

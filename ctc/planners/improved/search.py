@@ -258,7 +258,7 @@ def path_duration(retimer: GridRetimer, path: JointPath, boundary: dict[str, flo
                   spec: ConstraintSpec, model: UR5eModel | None) -> float:
     """Time-optimal duration [s] of one path on the coarse grid under every limit (inf
     when it leaves the position range or cannot be retimed)."""
-    if path_range_excess(path, spec) > spec.tolerance.position_rad:
+    if path_range_excess(path, spec, retimer.memo) > spec.tolerance.position_rad:
         return float("inf")
     try:
         prepared = retimer.prepare(path, boundary, spec, model, 1e-9,
