@@ -310,14 +310,17 @@ class UR5eModel:
         M = np.empty((K, NUM_JOINTS, NUM_JOINTS))
         bias = np.empty((K, NUM_JOINTS))
         g = np.empty((K, NUM_JOINTS))
-        state = np.empty(2 * NUM_JOINTS)
+        # one contiguous (q, q') row per point: Drake reads it without a copy per point
+        states = np.ascontiguousarray(np.hstack([q, dq_ds]), dtype=float)
+        set_state = plant.SetPositionsAndVelocities
+        mass, bias_term = plant.CalcMassMatrix, plant.CalcBiasTerm
+        gravity = plant.CalcGravityGeneralizedForces
         for k in range(K):
-            state[:NUM_JOINTS] = q[k]
-            state[NUM_JOINTS:] = dq_ds[k]
-            plant.SetPositionsAndVelocities(context, state)
-            M[k] = plant.CalcMassMatrix(context)
-            bias[k] = plant.CalcBiasTerm(context)
-            g[k] = -plant.CalcGravityGeneralizedForces(context)
+            set_state(context, states[k])
+            M[k] = mass(context)
+            bias[k] = bias_term(context)
+            g[k] = gravity(context)
+        np.negative(g, out=g)
         return M, bias, g
 
     def path_torque_coefficients_batch(

@@ -44,14 +44,16 @@ class PathDynamicsCache:
         keys: list[tuple[int, object]] = [(tag, raw) for raw in raws]
         store = self._store
         missing = [k for k, key in enumerate(keys) if key not in store]
+        self.misses += len(missing)
+        self.hits += K - len(missing)
         if missing:
             if len(store) + len(missing) > self._max_points:
                 store.clear()
             M, bias, g = model.path_dynamics_terms_batch(q[missing], dq[missing])
             for i, k in enumerate(missing):
                 store[keys[k]] = (M[i], bias[i], g[i])
-        self.misses += len(missing)
-        self.hits += K - len(missing)
+            if len(missing) == K:  # nothing was known: Drake's batch is the answer
+                return M.copy(), bias.copy(), g.copy()
         found = [store[key] for key in keys]
         return (np.array([x[0] for x in found]), np.array([x[1] for x in found]),
                 np.array([x[2] for x in found]))
