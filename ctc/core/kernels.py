@@ -102,6 +102,121 @@ def node_speeds_kernel(breaks: np.ndarray, c: np.ndarray, a: np.ndarray, b: np.n
     return out
 
 
+@inline_kernel
+def _arc_piece(breaks: np.ndarray, c: np.ndarray, a: float, b: float, nodes: np.ndarray,
+               weights: np.ndarray, v: np.ndarray) -> float:
+    """Arc length on [a, b]: Gauss quadrature of ||q'|| (nodes clipped to the breaks)."""
+    lo, hi = breaks[0], breaks[breaks.size - 1]
+    half = 0.5 * (b - a)
+    mid = 0.5 * (a + b)
+    total = 0.0
+    for j in range(nodes.size):
+        x = min(max(mid + half * nodes[j], lo), hi)
+        m = segment_of(breaks, x)
+        _horner_into(c, m, 1, x - breaks[m], v)
+        square = 0.0
+        for d in range(v.size):
+            square += v[d] * v[d]
+        total += math.sqrt(square) * weights[j]
+    return half * total
+
+
+@inline_kernel
+def _hermite_fraction(d_sigma: float, span: float, width: float, speed_lo: float,
+                      speed_hi: float) -> float:
+    """s - s_lo from the cubic Hermite of s(sigma) on one table interval (the scalar form
+    of ``ctc.core.path._hermite_inverse_fraction``, nan taken as 0, inf as the largest
+    float, as numpy's nan_to_num does)."""
+    x = d_sigma / span if span > 0.0 else 0.0
+    safe = width if width > 0.0 else 1.0
+    m0 = span / speed_lo / safe
+    m1 = span / speed_hi / safe
+    x2, x3 = x * x, x * x * x
+    frac = (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) + (x3 - x2) * m1
+    if math.isnan(frac):
+        frac = 0.0
+    elif math.isinf(frac):
+        frac = 1.7976931348623157e308 if frac > 0.0 else -1.7976931348623157e308
+    return frac * width
+
+
+@kernel
+def arc_inverse_kernel(breaks: np.ndarray, c: np.ndarray, edges: np.ndarray,
+                       cumulative: np.ndarray, edge_speed: np.ndarray, sigma: np.ndarray,
+                       nodes: np.ndarray, weights: np.ndarray, tolerance: float,
+                       iterations: int) -> np.ndarray:
+    """(K,) path coordinates at arc lengths sigma (K,) (clipped into the table): the
+    Hermite guess on each table interval, then Newton steps on all points together until
+    the largest error is within ``tolerance`` (``ArcLength.s_at_reference``, step by step)."""
+    K = sigma.size
+    last = edges.size - 2
+    idx = np.empty(K, dtype=np.int64)
+    s = np.empty(K)
+    error = np.empty(K)
+    v = np.empty(c.shape[2])
+    for i in range(K):
+        k = segment_of(cumulative, sigma[i])
+        k = min(max(k, 0), last)
+        idx[i] = k
+        lo, hi = edges[k], edges[k + 1]
+        guess = lo + _hermite_fraction(sigma[i] - cumulative[k], cumulative[k + 1] - cumulative[k],
+                                       hi - lo, edge_speed[k], edge_speed[k + 1])
+        s[i] = min(max(guess, lo), hi)
+    for _ in range(iterations):
+        worst = 0.0
+        for i in range(K):
+            k = idx[i]
+            error[i] = cumulative[k] + _arc_piece(breaks, c, edges[k], s[i], nodes, weights,
+                                                  v) - sigma[i]
+            worst = max(worst, abs(error[i]))
+        if worst <= tolerance:
+            break
+        lo_b, hi_b = breaks[0], breaks[breaks.size - 1]
+        for i in range(K):
+            k = idx[i]
+            x = min(max(s[i], lo_b), hi_b)
+            m = segment_of(breaks, x)
+            _horner_into(c, m, 1, x - breaks[m], v)
+            square = 0.0
+            for d in range(v.size):
+                square += v[d] * v[d]
+            speed = math.sqrt(square)
+            step = error[i] / speed if speed > 0.0 else 0.0
+            s[i] = min(max(s[i] - step, edges[k]), edges[k + 1])
+    return s
+
+
+@kernel
+def arc_geometry_kernel(breaks: np.ndarray, c: np.ndarray, s: np.ndarray,
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """q, dq/dsigma and d2q/dsigma2 (each (K, n)) at path coordinates s (K,): the path's
+    first two derivatives L u = q', q'' turned into arc-length ones,
+    q_sigma = q' / L and q_sigma_sigma = (q'' - q' (q'.q'')/L^2) / L^2."""
+    K, n = s.size, c.shape[2]
+    q = np.empty((K, n))
+    q_sigma = np.empty((K, n))
+    q_sigma_sigma = np.empty((K, n))
+    d1 = np.empty(n)
+    d2 = np.empty(n)
+    for i in range(K):
+        m = segment_of(breaks, s[i])
+        local = s[i] - breaks[m]
+        _horner_into(c, m, 0, local, q[i])
+        _horner_into(c, m, 1, local, d1)
+        _horner_into(c, m, 2, local, d2)
+        speed_sq = 0.0
+        dot = 0.0
+        for d in range(n):
+            speed_sq += d1[d] * d1[d]
+            dot += d1[d] * d2[d]
+        speed = math.sqrt(speed_sq)
+        along = dot / speed_sq
+        for d in range(n):
+            q_sigma[i, d] = d1[d] / speed
+            q_sigma_sigma[i, d] = (d2[d] - d1[d] * along) / speed_sq
+    return q, q_sigma, q_sigma_sigma
+
+
 def warm_up() -> None:
     """Compile the evaluation kernels for writable and read-only coefficient arrays."""
     breaks = np.array([0.0, 1.0, 2.0])
@@ -115,3 +230,6 @@ def warm_up() -> None:
             evaluate_kernel(b, cc, x, order)
         speed_kernel(b, cc, x)
         node_speeds_kernel(b, cc, x, x + 0.1, x)
+        arc_geometry_kernel(b, cc, x)
+        table = np.array([0.0, 1.0, 2.0])
+        arc_inverse_kernel(b, cc, table, table, np.ones(3), x, x, x, 1e-14, 2)

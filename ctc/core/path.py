@@ -142,6 +142,9 @@ def path_from_hermite(waypoint_s: np.ndarray, q: np.ndarray, dq: np.ndarray,
 
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(8)
+# Newton on sigma(s) = target: relative tolerance (times max(1, total)) and step limit.
+NEWTON_TOLERANCE = 1e-14
+NEWTON_STEPS = 12
 
 
 class ArcLength:
@@ -199,7 +202,18 @@ class ArcLength:
         return self._cumulative[idx] + self._integrate(self._edges[idx], s)
 
     def s_at(self, sigma: np.ndarray) -> np.ndarray:
-        """Path coordinates (K,) at arc lengths sigma (Newton, to ~1e-13 rad)."""
+        """Path coordinates (K,) at arc lengths sigma (Newton, to ~1e-13 rad; compiled,
+        :meth:`s_at_reference` is the numpy form it is tested against)."""
+        from ctc.core.kernels import arc_inverse_kernel
+
+        sigma = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.total)
+        return arc_inverse_kernel(
+            np.ascontiguousarray(self.path.breaks), np.ascontiguousarray(self.path.coefficients),
+            self._edges, self._cumulative, self._edge_speed, np.ascontiguousarray(sigma),
+            _GAUSS_X, _GAUSS_W, NEWTON_TOLERANCE * max(1.0, self.total), NEWTON_STEPS)
+
+    def s_at_reference(self, sigma: np.ndarray) -> np.ndarray:
+        """numpy reference of :meth:`s_at`."""
         sigma = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.total)
         idx = np.clip(np.searchsorted(self._cumulative, sigma, side="right") - 1, 0,
                       self._edges.size - 2)
@@ -210,8 +224,8 @@ class ArcLength:
         s = np.clip(s, lo, hi)
         # Newton from the Hermite guess converges quadratically; where the speed varies
         # steeply inside a table interval it needs more steps, so iterate to tolerance.
-        tolerance = 1e-14 * max(1.0, self.total)
-        for _ in range(12):
+        tolerance = NEWTON_TOLERANCE * max(1.0, self.total)
+        for _ in range(NEWTON_STEPS):
             error = self._cumulative[idx] + self._integrate(lo, s) - sigma
             if np.max(np.abs(error)) <= tolerance:
                 break
@@ -231,8 +245,19 @@ class ArcLength:
         return self.sigma(s), d1 / norm
 
     def geometry(self, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """q (K, n), dq/dsigma and d2q/dsigma2 at arc lengths sigma."""
+        """q (K, n), dq/dsigma and d2q/dsigma2 at arc lengths sigma (compiled;
+        :meth:`geometry_reference` is the numpy form it is tested against)."""
+        from ctc.core.kernels import arc_geometry_kernel
+
         s = self.s_at(sigma)
+        return arc_geometry_kernel(np.ascontiguousarray(self.path.breaks),
+                                   np.ascontiguousarray(self.path.coefficients),
+                                   np.clip(s, self.path.breaks[0], self.path.s_end))
+
+    def geometry_reference(self, sigma: np.ndarray
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """numpy reference of :meth:`geometry` (on :meth:`s_at_reference`)."""
+        s = self.s_at_reference(sigma)
         q, d1, d2 = self.path.evaluate(s, 0), self.path.evaluate(s, 1), self.path.evaluate(s, 2)
         speed_sq = np.sum(d1 * d1, axis=1, keepdims=True)
         speed = np.sqrt(speed_sq)

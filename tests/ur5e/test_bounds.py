@@ -38,5 +38,5 @@ def test_batch_torque_coefficients_reassemble_inverse_dynamics(ur5e_model) -> No
     m, c, g = ur5e_model.path_torque_coefficients_batch(q, dq, ddq)
     tau = ur5e_model.inverse_dynamics_batch(q, dq * sd, dq * sdd + ddq * sd**2)
     np.testing.assert_allclose(m * sdd + c * sd**2 + g, tau, rtol=1e-10, atol=1e-9)
-    M, bias, g_terms = ur5e_model.path_dynamics_terms_batch(q, dq)
+    g_terms = ur5e_model.path_dynamics_terms_batch(q, dq)[2]
     np.testing.assert_array_equal(g, g_terms)

@@ -44,3 +44,19 @@ def test_arc_length_pieces_match_numpy_reference() -> None:
     b = np.minimum(a + rng.uniform(0.0, 0.5, 100), breaks[-1])
     np.testing.assert_allclose(arc._integrate(a, b), arc.integrate_reference(a, b),
                                rtol=1e-9, atol=1e-15)
+
+
+@pytest.mark.parametrize("seed", (1, 8, 40))
+def test_arc_inverse_and_geometry_match_numpy_reference(seed: int) -> None:
+    """Compiled s(sigma) and arc-length geometry equal their numpy references to 1e-9."""
+    from ctc.core.path import ArcLength, JointPath
+
+    rng = np.random.default_rng(seed)
+    breaks = np.cumsum(np.concatenate([[0.0], rng.uniform(0.2, 1.0, 4)]))
+    path = JointPath(breaks, rng.standard_normal((4, 6, 6)), breaks)
+    arc = ArcLength(path)
+    sigma = np.concatenate([[0.0, arc.total], rng.uniform(0.0, arc.total, 200)])
+    np.testing.assert_allclose(arc.s_at(sigma), arc.s_at_reference(sigma), rtol=1e-9,
+                               atol=1e-12)
+    for compiled, reference in zip(arc.geometry(sigma), arc.geometry_reference(sigma)):
+        np.testing.assert_allclose(compiled, reference, rtol=1e-9, atol=1e-9)
