@@ -164,6 +164,8 @@ class ArcLength:
         pieces = self._integrate(self._edges[:-1], self._edges[1:])
         self._cumulative = np.concatenate([[0.0], np.cumsum(pieces)])
         self._edge_speed = np.maximum(self._speed(self._edges), 1e-300)
+        # tangent profiles by probe count: a pure function of the table, asked once per grid
+        self._profiles: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     @property
     def total(self) -> float:
@@ -235,6 +237,16 @@ class ArcLength:
         return s
 
     def tangent_profile(self, probes_per_edge: int = 4) -> tuple[np.ndarray, np.ndarray]:
+        """Arc length (K,) and unit tangent (K, n) on a fine sampling of the path (computed
+        once per probe count; read-only)."""
+        if probes_per_edge not in self._profiles:
+            profile = self._tangent_profile(probes_per_edge)
+            for x in profile:
+                x.flags.writeable = False
+            self._profiles[probes_per_edge] = profile
+        return self._profiles[probes_per_edge]
+
+    def _tangent_profile(self, probes_per_edge: int) -> tuple[np.ndarray, np.ndarray]:
         """Arc length (K,) and unit tangent (K, n) on a fine sampling of the path."""
         fractions = np.arange(probes_per_edge) / probes_per_edge
         widths = np.diff(self._edges)

@@ -3,8 +3,9 @@
 Each kernel is the scalar loop of a numpy/Python reference kept in
 :mod:`ctc.topp.retiming_reference` and tested against it on seeded random rows: the pairwise
 maximum velocity curve, the backward (controllable set) pass and the forward (greedy
-acceleration) pass. The arithmetic follows the references operation by operation, so the
-results agree to rounding.
+acceleration) pass; and the smoothing's thinning of close breaks (:func:`kept_breaks`,
+reference ``ctc.topp.smoothing.dedupe_reference``). The arithmetic follows the references
+operation by operation, so the results agree to rounding.
 """
 
 from __future__ import annotations
@@ -211,6 +212,21 @@ def forward_sweep(up: np.ndarray, uq: np.ndarray, ur: np.ndarray, lp: np.ndarray
     return b, sdd
 
 
+@kernel
+def kept_breaks(breaks: np.ndarray, tol: float) -> np.ndarray:
+    """Indices of the sorted breaks kept when any closer than ``tol`` to the previous kept
+    one is dropped; the last break always stays (it replaces the last kept one)."""
+    keep = np.empty(breaks.size, dtype=np.int64)
+    keep[0] = 0
+    count = 1
+    for i in range(1, breaks.size):
+        if breaks[i] - breaks[keep[count - 1]] > tol:
+            keep[count] = i
+            count += 1
+    keep[count - 1] = breaks.size - 1
+    return keep[:count]
+
+
 def warm_up() -> None:
     """Compile every retiming kernel on a three-point grid with two rows."""
     rows = np.array([[1.0, -0.5], [0.8, 0.3], [0.2, 1.0]])
@@ -223,3 +239,7 @@ def warm_up() -> None:
                        inv2d, 0.0)
     forward_sweep(*lines[3:], *lines[:3], rows, 0.1 * rows, -ones, ones, 0.0 * ones,
                   np.array([0.5, 0.5]), K, 0.0)
+    for writeable in (True, False):
+        breaks = np.array([0.0, 0.5, 1.0])
+        breaks.flags.writeable = writeable
+        kept_breaks(breaks, 1e-12)

@@ -158,7 +158,17 @@ def box_filtered(law: PolynomialTimeLaw, window_s: float, start_acceleration: fl
 
 
 def _dedupe(breaks: np.ndarray, tol: float = 1e-12) -> np.ndarray:
-    """Sorted breaks with any closer than ``tol`` to the previous kept one dropped."""
+    """Sorted breaks with any closer than ``tol`` to the previous kept one dropped
+    (compiled, :func:`ctc.topp.kernels.kept_breaks`; :func:`dedupe_reference` is the loop
+    it is tested against)."""
+    from ctc.topp.kernels import kept_breaks
+
+    values = np.ascontiguousarray(breaks, dtype=float)
+    return values[kept_breaks(values, float(tol))]
+
+
+def dedupe_reference(breaks: np.ndarray, tol: float = 1e-12) -> np.ndarray:
+    """Plain loop of :func:`_dedupe`."""
     keep = [0]
     for i in range(1, breaks.size):
         if breaks[i] - breaks[keep[-1]] > tol:

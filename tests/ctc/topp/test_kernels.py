@@ -104,3 +104,14 @@ def test_sweeps_match_reference_on_table1_rows(table2) -> None:
     for got, ref in zip(kernels.forward_sweep(*forward_args),
                         forward_sweep_reference(*forward_args)):
         np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", (2, 9, 31))
+def test_kept_breaks_match_reference_loop(seed: int) -> None:
+    """The compiled break thinning keeps exactly the breaks the plain loop keeps."""
+    from ctc.topp.smoothing import _dedupe, dedupe_reference
+
+    rng = np.random.default_rng(seed)
+    breaks = np.cumsum(rng.choice([0.0, 1e-13, 1e-4, 3e-4, 0.01], size=400))
+    for tol in (1e-12, 2e-4):
+        np.testing.assert_array_equal(_dedupe(breaks, tol), dedupe_reference(breaks, tol))
