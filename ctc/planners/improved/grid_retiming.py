@@ -75,6 +75,7 @@ class GridRetimer:
         self.dynamics_cache = dynamics_cache or PathDynamicsCache()
         # arc length, grids and range checks of the paths met in this plan, by content
         self.memo = PathMemo()
+        self._margins: dict[int, tuple[ConstraintSpec, ConstraintSpec]] = {}
 
     def prepare(self, path: JointPath, boundary: dict[str, float], spec: ConstraintSpec,
                 model: UR5eModel | None, window_s: float,
@@ -91,13 +92,21 @@ class GridRetimer:
             "grid", path, (tuple(sorted(boundary.items())), float(window_s), count),
             lambda: self._grid_geometry(path, boundary, window_s, count))
         # without the arm's model there are no torque rows, so no margin to apply
-        planning = spec if model is None else torque_margin(spec,
-                                                             self.config.torque_utilisation)
+        planning = spec if model is None else self._with_margin(spec)
         rows = constraint_rows(geometry.sigma, geometry.q, geometry.dq, geometry.ddq, planning,
                                model, torque_rows_from=self.config.torque_dense_from,
                                dynamics_cache=self.dynamics_cache)
         return Prepared(geometry.arc, geometry.start, geometry.end, rows,
                         geometry.speed_0**2, geometry.speed_e**2)
+
+    def _with_margin(self, spec: ConstraintSpec) -> ConstraintSpec:
+        """:func:`torque_margin` of ``spec``, built once per spec object (the entry keeps
+        the spec alive, so its id cannot be reused for another)."""
+        kept = self._margins.get(id(spec))
+        if kept is None or kept[0] is not spec:
+            kept = (spec, torque_margin(spec, self.config.torque_utilisation))
+            self._margins[id(spec)] = kept
+        return kept[1]
 
     def _grid_geometry(self, path: JointPath, boundary: dict[str, float], window_s: float,
                        count: int) -> GridGeometry:
