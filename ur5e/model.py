@@ -333,8 +333,9 @@ class UR5eModel:
         loop (:meth:`path_dynamics_terms_batch`), then m = M q' and c = M q'' + bias batched.
         """
         M, bias, g = self.path_dynamics_terms_batch(q, dq_ds)
-        m = np.einsum("kij,kj->ki", M, dq_ds)
-        c = np.einsum("kij,kj->ki", M, d2q_ds2) + bias
+        # batched matmul: the same products, bit for bit, as M @ v at each point
+        m = np.matmul(M, dq_ds[:, :, None])[:, :, 0]
+        c = np.matmul(M, d2q_ds2[:, :, None])[:, :, 0] + bias
         return m, c, g
 
     def inverse_dynamics_batch(
