@@ -307,7 +307,8 @@ class UR5eModel:
         """
         plant, context = self.plant, self._context
         K = q.shape[0]
-        M = np.empty((K, NUM_JOINTS, NUM_JOINTS))
+        # each M[k] column-major as Drake returns it, so products with it round as before
+        M = np.empty((K, NUM_JOINTS, NUM_JOINTS)).transpose(0, 2, 1)
         bias = np.empty((K, NUM_JOINTS))
         g = np.empty((K, NUM_JOINTS))
         # one contiguous (q, q') row per point: Drake reads it without a copy per point
@@ -333,7 +334,7 @@ class UR5eModel:
         loop (:meth:`path_dynamics_terms_batch`), then m = M q' and c = M q'' + bias batched.
         """
         M, bias, g = self.path_dynamics_terms_batch(q, dq_ds)
-        # batched matmul: the same products, bit for bit, as M @ v at each point
+        # batched matmul on column-major M[k]: bit for bit Drake's M @ v at each point
         m = np.matmul(M, dq_ds[:, :, None])[:, :, 0]
         c = np.matmul(M, d2q_ds2[:, :, None])[:, :, 0] + bias
         return m, c, g
