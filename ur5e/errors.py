@@ -46,3 +46,16 @@ class InverseKinematicsError(ToolkitError):
         self.position_error_m = position_error_m
         self.rotation_error_rad = rotation_error_rad
         self.iterations = iterations
+
+
+class TorqueCertificateError(ToolkitError):
+    """Joint torque along a trajectory could not be certified (the work budget ran out, or
+    an interval touching the limit within rounding cannot be split); carries the time [s]
+    where, and what was expected."""
+
+    def __init__(self, message: str, *, name: str, value: object = None,
+                 expected: object = None) -> None:
+        super().__init__(message)
+        self.name = name
+        self.value = value
+        self.expected = expected

@@ -32,6 +32,7 @@ from ctc.core.trajectory import JointTrajectory
 from ctc.core.validate import Rule, check_fields
 from ctc.errors import PlanningError
 from ctc.planners.base import Planner, PlannerKind, PlanOutput, PlanStatus
+from ctc.planners.certified_torque import certified_torque_scale
 from ctc.planners.heuristics import SegmentLimits, heuristic_velocities, static_limits
 from ctc.topp.critical import critical_time_scales
 from ctc.topp.feasibility import check_trajectory
@@ -241,21 +242,27 @@ class TraditionalCtcPlanner(Planner):
 
     def _slow_for_torque(self, trajectory: JointTrajectory, problem: PlanningProblem,
                          ) -> tuple[JointTrajectory, float, float | None]:
-        """Slow uniformly to the torque critical scale when the kinematic plan exceeds it.
+        """Slow uniformly to the torque critical scale when the kinematic plan exceeds it, or
+        further until the torque is certified at every instant
+        (:func:`ctc.planners.certified_torque.certified_torque_scale`).
 
-        Returns the trajectory, the slow-down applied and the torque critical scale after it
-        (a uniform time scale divides the critical scale exactly; None without torque).
+        Returns the trajectory, the slow-down applied and the sampled torque critical scale
+        after it (a uniform time scale divides the critical scale exactly; None without
+        torque).
         """
-        model = self._model(problem)
-        if model is None:
+        model, limits = self._model(problem), problem.spec.torque_max_Nm
+        if model is None or limits is None:
             return trajectory, 1.0, None
         scale = critical_time_scales(trajectory, problem.spec, model,
                                      self.config.torque_check_rate_hz)["torque"]
         if not np.isfinite(scale):
             raise PlanningError("gravity alone exceeds a torque limit on the path",
                                 planner=self.name, status=PlanStatus.INFEASIBLE)
-        if scale <= 1.0:
+        # the sampled scale may miss a spike between samples: certify every instant
+        proposed = max(1.0, scale * (1.0 + 1e-9))
+        applied = certified_torque_scale(trajectory, model, limits, proposed,
+                                         self.name).scale
+        if applied == 1.0:
             return trajectory, 1.0, scale
-        applied = scale * (1.0 + 1e-9)
         return trajectory.time_scaled(applied), applied, scale / applied
 

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ctc.core.trajectory import JointTrajectory
-from verification.checks.torque_certificate import local_derivatives
+from ur5e.torque_certificate import local_derivatives
 from verification.errors import VerificationError
 
 

@@ -2,7 +2,7 @@
 ``|tau_i(q, qd, qdd)| <= tau_max_i``.
 
 Torque is not a polynomial in time. On the exact form it is certified
-(:mod:`verification.checks.torque_certificate`): every segment, however short, is covered
+(:mod:`ur5e.torque_certificate`): every segment, however short, is covered
 by intervals on which a rigorous bound from the end samples and an enclosure of
 d^2 tau / dt^2 proves the limit holds, or a sample breaks it; the worst point is then
 refined. The result carries the worst attained torque and the certified bound on |tau|.
@@ -18,10 +18,11 @@ import numpy as np
 
 from ctc.core.trajectory import JointTrajectory
 from ctc.core.validate import check_range
+from ur5e.errors import TorqueCertificateError
 from ur5e.parameters import NUM_JOINTS
+from ur5e.torque_certificate import certify_torque
 from verification.checks.base import Check, CheckContext, CheckMethod, CheckResult, bound_results
 from verification.checks.sampled import sampled_method, sampled_peaks
-from verification.checks.torque_certificate import certify_torque
 from verification.errors import VerificationError
 from verification.inputs.derivatives import SampledKinematics
 
@@ -56,7 +57,11 @@ class TorqueCheck(Check):
         tolerance = context.spec.tolerance
         allowed = np.array([lim + tolerance.slack(tolerance.torque_Nm, lim) for lim in limits])
         budget = max(MIN_INTERVALS, self.max_intervals_per_segment * trajectory.num_segments)
-        cert = certify_torque(trajectory, model, allowed, BOUND_GAP_REL * limits, budget)
+        try:
+            cert = certify_torque(trajectory, model, allowed, BOUND_GAP_REL * limits, budget)
+        except TorqueCertificateError as exc:
+            raise VerificationError(str(exc), name=exc.name, value=exc.value,
+                                    expected=exc.expected) from exc
         details = {"intervals": cert.intervals, "samples": cert.samples,
                    "subdivision_depth": cert.depth, "payload_kg": model.payload_kg}
         per_joint = [{"certified_bound_Nm": float(b), "allowed_Nm": float(a)}

@@ -19,6 +19,7 @@ from ctc.core.spec import ConstraintSpec
 from ctc.core.trajectory import JointTrajectory
 from ctc.errors import PlanningError
 from ctc.planners.base import PlanStatus
+from ctc.planners.certified_torque import certified_torque_scale
 from ctc.planners.improved.grid_retiming import GridRetimer
 from ctc.planners.improved.limits import tightened
 from ctc.planners.improved.local_repair import locally_tightened
@@ -65,8 +66,7 @@ def plan_piece(retimer: GridRetimer, path: JointPath, boundary: dict[str, float]
         final = {k: v / attempt.factor for k, v in attempt.scales.items()}
     else:
         attempt, rounds = _repaired(retimer, path, boundary, spec, model)
-        final = critical_scales(attempt.trajectory, attempt.retimed, spec, model,
-                                retimer.config)
+        final = attempt.scales
     if max(final.values()) > 1.0 + 1e-9:
         raise PlanningError(
             f"the trajectory still breaks a limit after {rounds} repair rounds ({final})",
@@ -94,6 +94,7 @@ def _scaled_to_limits(retimer: GridRetimer, path: JointPath, boundary: dict[str,
                 attempt.factor * attempt.trajectory.duration_s:
             attempt = windowed
     factor = attempt.factor * (1.0 + 1e-9)  # land just inside, not on, the binding limit
+    factor = _torque_certified(attempt.trajectory, spec, model, factor, retimer.planner)
     return replace(attempt, trajectory=attempt.trajectory.time_scaled(factor),
                    retimed=attempt.retimed.time_scaled(factor), factor=factor), rounds
 
@@ -129,10 +130,25 @@ def _repaired(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
     planning, rounds = spec, 0
     while True:
         attempt = _attempt(retimer, path, boundary, planning, spec, model)
+        if attempt.factor <= 1.0 + 1e-12:
+            # sampled inside every limit: the torque must also be proven between samples
+            torque = _torque_certified(attempt.trajectory, spec, model, 1.0, retimer.planner)
+            attempt = replace(attempt, factor=torque, scales={
+                **attempt.scales, "torque": max(attempt.scales.get("torque", 0.0), torque)})
         if attempt.factor <= 1.0 + 1e-12 or rounds >= retimer.config.repair_rounds:
             return attempt, rounds
         planning = tightened(planning, attempt.scales)
         rounds += 1
+
+
+def _torque_certified(trajectory: JointTrajectory, spec: ConstraintSpec,
+                      model: UR5eModel | None, proposed: float, planner: str) -> float:
+    """The smallest time scale >= ``proposed`` at which the piece's torque is certified at
+    every instant (``proposed`` itself without torque limits or model)."""
+    if model is None or spec.torque_max_Nm is None:
+        return proposed
+    return certified_torque_scale(trajectory, model, spec.torque_max_Nm, proposed,
+                                  planner).scale
 
 
 # Knots of the composed quintic at most: a long, slow motion (a tiny jerk limit smooths over

@@ -3,15 +3,12 @@ suite's certified torque check proves, on tasks where sampling missed a spike.""
 
 from __future__ import annotations
 
-import pytest
-
 from ctc.planners.improved import ImprovedCtcPlanner
 from ur5e.model import ModelCache
 from verification.bench.problems import random_task
 from verification.suite import verify
 
 
-@pytest.mark.xfail(strict=True, reason="the final torque scale is sampled between grid points")
 def test_near_limit_task_8063_keeps_torque_between_samples(model_cache: ModelCache):
     """Bench task near/8063 (a piece slowed 2.285x for acceleration): the plan passes the
     certified torque check (torque bounded at every instant, not only at samples)."""

@@ -36,13 +36,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from ctc.core.trajectory import JointTrajectory
+from ur5e.errors import TorqueCertificateError
 from ur5e.interval_dynamics import torque_jets
 from ur5e.intervals import Interval, Jet
-from verification.errors import VerificationError
+
+if TYPE_CHECKING:
+    from ur5e.model import UR5eModel
 
 # Taylor orders needed: q .. qdd and their first two time derivatives (up to snap)
 JET_ORDERS = 5
@@ -51,6 +54,26 @@ HORNER_ROUNDING = 1e-14
 # how many intervals are searched for the worst value per joint at the end
 REFINED_INTERVALS_PER_JOINT = 4
 REFINE_XATOL_S = 1e-10
+
+
+class PiecewisePolynomial(Protocol):
+    """A joint trajectory q(t) as polynomial segments (what the certificate reads of it):
+    breaks (M+1,) [s] and, per derivative order o, coefficients (M, degree+1-o, n) in the
+    local time of each segment, lowest power first."""
+
+    @property
+    def breaks_s(self) -> np.ndarray: ...
+
+    @property
+    def num_segments(self) -> int: ...
+
+    @property
+    def num_joints(self) -> int: ...
+
+    @property
+    def degree(self) -> int: ...
+
+    def derivative_coefficients(self, order: int) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -81,7 +104,7 @@ class Subintervals:
                           self.tau_b[keep])
 
 
-def local_derivatives(trajectory: JointTrajectory, seg: np.ndarray, s: np.ndarray,
+def local_derivatives(trajectory: PiecewisePolynomial, seg: np.ndarray, s: np.ndarray,
                       orders: int) -> tuple[np.ndarray, np.ndarray]:
     """Derivatives 0..orders-1 (orders, K, n) of each segment ``seg`` (K,) at local time
     ``s`` (K,) [s], and a bound (orders, K, n) on their floating-point rounding."""
@@ -99,7 +122,7 @@ def local_derivatives(trajectory: JointTrajectory, seg: np.ndarray, s: np.ndarra
     return out, err
 
 
-def derivative_enclosures(trajectory: JointTrajectory, seg: np.ndarray, a: np.ndarray,
+def derivative_enclosures(trajectory: PiecewisePolynomial, seg: np.ndarray, a: np.ndarray,
                           b: np.ndarray) -> list[Interval]:
     """Enclosures (orders 0..4, each (K, n)) of q .. snap over ``[a, b]`` of segment ``seg``.
 
@@ -120,7 +143,7 @@ def derivative_enclosures(trajectory: JointTrajectory, seg: np.ndarray, a: np.nd
     return out
 
 
-def curvature_enclosure(trajectory: JointTrajectory, ivs: Subintervals, payload_kg: float,
+def curvature_enclosure(trajectory: PiecewisePolynomial, ivs: Subintervals, payload_kg: float,
                         payload_p_TP_m: tuple[float, float, float],
                         ) -> tuple[np.ndarray, np.ndarray]:
     """(K, n) lower and upper bounds of d^2 tau / dt^2 over each interval [N m/s^2]."""
@@ -181,16 +204,19 @@ class _Attained:
         self.time_s = np.where(better, times_s[k], self.time_s)
 
 
-def certify_torque(trajectory: JointTrajectory, model, allowed_Nm: np.ndarray,
-                   gap_Nm: np.ndarray, max_intervals: int) -> TorqueCertificate:
+def certify_torque(trajectory: PiecewisePolynomial, model: UR5eModel,
+                   allowed_Nm: np.ndarray, gap_Nm: np.ndarray, max_intervals: int,
+                   ) -> TorqueCertificate:
     """Prove ``|tau_i(t)| <= allowed_Nm[i]`` at every instant, or find where it fails.
 
     ``allowed_Nm`` (n,) is each limit with its tolerance, ``gap_Nm`` (n,) how close the
     certified bound must come to the worst attained value; ``model`` a ``UR5eModel``.
-    Raises :class:`VerificationError` when more than ``max_intervals`` intervals are needed.
+    Raises :class:`TorqueCertificateError` when more than ``max_intervals`` intervals are
+    needed.
     """
     M, n = trajectory.num_segments, trajectory.num_joints
-    payload_p = tuple(model.handles.payload_p_TP_m)
+    x, y, z = model.handles.payload_p_TP_m
+    payload_p = (float(x), float(y), float(z))
     seg = np.arange(M)
     h = np.diff(trajectory.breaks_s)
     zeros = np.zeros(M)
@@ -226,7 +252,7 @@ def certify_torque(trajectory: JointTrajectory, model, allowed_Nm: np.ndarray,
                              attained.magnitude), processed, samples, depth)
 
 
-def _halve(trajectory: JointTrajectory, model, ivs: Subintervals,
+def _halve(trajectory: PiecewisePolynomial, model: UR5eModel, ivs: Subintervals,
            attained: _Attained) -> Subintervals:
     """Each interval split at its midpoint (one new torque sample each)."""
     if ivs.seg.size == 0:
@@ -234,7 +260,7 @@ def _halve(trajectory: JointTrajectory, model, ivs: Subintervals,
     mid = 0.5 * (ivs.a + ivs.b)
     if np.any((mid <= ivs.a) | (mid >= ivs.b)):
         k = int(np.flatnonzero((mid <= ivs.a) | (mid >= ivs.b))[0])
-        raise VerificationError(
+        raise TorqueCertificateError(
             f"torque cannot be certified on segment {int(ivs.seg[k])} near t = "
             f"{trajectory.breaks_s[ivs.seg[k]] + ivs.a[k]:.17g} s: the interval cannot be "
             "split further (the torque touches the limit within rounding)",
@@ -246,14 +272,15 @@ def _halve(trajectory: JointTrajectory, model, ivs: Subintervals,
                       np.vstack([tau_m, ivs.tau_b]))
 
 
-def _torques(trajectory: JointTrajectory, model, seg: np.ndarray, s: np.ndarray) -> np.ndarray:
+def _torques(trajectory: PiecewisePolynomial, model: UR5eModel, seg: np.ndarray,
+             s: np.ndarray) -> np.ndarray:
     """(K, n) inverse dynamics on segment ``seg`` (K,) at local time ``s`` (K,) [s]."""
     d, _ = local_derivatives(trajectory, seg, s, 3)
     return model.inverse_dynamics_batch(d[0], d[1], d[2])
 
 
-def _refine_worst(trajectory: JointTrajectory, model, attained: _Attained, seg: np.ndarray,
-                  a: np.ndarray, b: np.ndarray, w: np.ndarray) -> None:
+def _refine_worst(trajectory: PiecewisePolynomial, model: UR5eModel, attained: _Attained,
+                  seg: np.ndarray, a: np.ndarray, b: np.ndarray, w: np.ndarray) -> None:
     """Search the intervals that may hold a larger |tau_i| than attained, largest bound first."""
     from scipy.optimize import minimize_scalar
 
@@ -271,7 +298,7 @@ def _refine_worst(trajectory: JointTrajectory, model, attained: _Attained, seg: 
                            np.array([trajectory.breaks_s[seg[k]] + s]))
 
 
-def _segment_torque(trajectory: JointTrajectory, model, seg: int):
+def _segment_torque(trajectory: PiecewisePolynomial, model: UR5eModel, seg: int):
     """tau(s) (n,) [N m] on segment ``seg`` at local time s [s], for a scalar search."""
     coefficients = [trajectory.derivative_coefficients(o)[seg] for o in range(3)]
 
@@ -282,11 +309,11 @@ def _segment_torque(trajectory: JointTrajectory, model, seg: int):
     return torque_at
 
 
-def _over_budget(trajectory: JointTrajectory, ivs: Subintervals, bound_w: np.ndarray,
+def _over_budget(trajectory: PiecewisePolynomial, ivs: Subintervals, bound_w: np.ndarray,
                  allowed_Nm: np.ndarray, max_intervals: int) -> None:
     k, i = np.unravel_index(int(np.argmax(bound_w - allowed_Nm)), bound_w.shape)
     t = float(trajectory.breaks_s[ivs.seg[k]] + ivs.a[k])
-    raise VerificationError(
+    raise TorqueCertificateError(
         f"torque not certified within {max_intervals} intervals: {ivs.seg.size} still open, "
         f"e.g. joint {int(i) + 1} near t = {t:.9g} s (bound {bound_w[k, i]:.9g} N m vs "
         f"{allowed_Nm[i]:.9g} N m allowed)", name="torque", value=t,

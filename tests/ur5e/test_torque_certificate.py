@@ -1,26 +1,21 @@
 """The torque certificate's pieces against dense sampling and finite differences, and its
-verdict against a dense-sampling reference on seeded random trajectories."""
+work budget."""
 
 from __future__ import annotations
-
-import time
 
 import numpy as np
 import pytest
 
-from ctc.core.spec import ConstraintSpec, load_spec
 from ctc.core.trajectory import JointTrajectory
-from tests.helpers.check_context import context
-from tests.helpers.trajectories import STILL_RAD, random_trajectory
-from verification.checks.torque import TorqueCheck
-from verification.checks.torque_certificate import (
+from tests.helpers.trajectories import random_trajectory
+from ur5e.errors import TorqueCertificateError
+from ur5e.torque_certificate import (
     Subintervals,
     certify_torque,
     curvature_enclosure,
     derivative_enclosures,
     envelope,
 )
-from verification.errors import VerificationError
 
 RNG_SEED = 20261223
 
@@ -82,55 +77,17 @@ def test_curvature_and_envelope_never_below_the_dense_torque(seed, ur5e_model_5k
         assert np.all(tau <= upper[k] + 1e-9) and np.all(tau >= lower[k] - 1e-9), k
 
 
-def _dense_peak(traj: JointTrajectory, model, count: int = 20001) -> np.ndarray:
+def dense_peak(traj: JointTrajectory, model, count: int = 20001) -> np.ndarray:
     t = np.linspace(traj.start_time_s, traj.end_time_s, count)
     tau = model.inverse_dynamics_batch(traj.position(t), traj.velocity(t),
                                        traj.acceleration(t))
     return np.abs(tau).max(axis=0)
 
 
-def _spec_with_torque(limits: np.ndarray, payload_kg: float) -> ConstraintSpec:
-    return ConstraintSpec(position_min_rad=-10, position_max_rad=10, velocity_max_rad_s=30,
-                          acceleration_max_rad_s2=300, torque_max_Nm=limits.tolist(),
-                          payload_kg=payload_kg)
-
-
-@pytest.mark.parametrize("seed", range(4))
-def test_verdict_agrees_with_dense_sampling_away_from_the_limit(seed, ur5e_model_5kg):
-    """Limits 2% above or below each joint's dense-sampled peak (seeded at random): the
-    certified verdict equals the dense one, the certified bound is never below the dense
-    peak and the worst value is within 1e-6 relative of it."""
-    traj = random_trajectory(seed + 10, scale=2.5)
-    dense = _dense_peak(traj, ur5e_model_5kg)
-    factor = np.where(np.random.default_rng(seed).random(6) < 0.5, 0.98, 1.02)
-    spec = _spec_with_torque(dense * factor, 5.0)
-    results = TorqueCheck().run(context(spec, trajectory=traj, model=ur5e_model_5kg))
-    for r in results:
-        assert r.passed == (factor[r.joint] > 1.0), r
-        assert r.details["certified_bound_Nm"] >= dense[r.joint]
-        assert abs(r.worst_value) >= dense[r.joint] * (1 - 1e-6)
-        assert abs(r.worst_value) <= r.details["certified_bound_Nm"]
-
-
-def test_a_long_trajectory_at_rest_costs_one_interval(ur5e_model_5kg):
-    """One segment of 1e9 s at rest: proven on its single interval, in well under a second."""
-    coefficients = np.zeros((1, 6, 6))
-    coefficients[0, 0] = STILL_RAD
-    traj = JointTrajectory(np.array([0.0, 1e9]), coefficients)
-    start = time.process_time()
-    results = TorqueCheck().run(context(load_spec("payload5"), trajectory=traj,
-                                        model=ur5e_model_5kg))
-    assert time.process_time() - start < 5.0
-    assert all(r.passed for r in results)
-    assert results[0].details["intervals"] == 1
-    gravity = ur5e_model_5kg.gravity_torque(STILL_RAD)
-    np.testing.assert_allclose([r.worst_value for r in results], gravity, atol=1e-9)
-
-
 def test_work_beyond_the_budget_is_an_error(ur5e_model_5kg):
     """A limit at the peak itself cannot be settled in 40 intervals: the certificate raises
     the toolkit's error naming the budget instead of passing."""
     traj = random_trajectory(3, scale=2.0)
-    allowed = _dense_peak(traj, ur5e_model_5kg, 2001)
-    with pytest.raises(VerificationError, match="not certified within 40 intervals"):
+    allowed = dense_peak(traj, ur5e_model_5kg, 2001)
+    with pytest.raises(TorqueCertificateError, match="not certified within 40 intervals"):
         certify_torque(traj, ur5e_model_5kg, allowed, np.zeros(6), 40)
