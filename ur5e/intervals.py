@@ -165,9 +165,36 @@ class Jet:
     __rmul__ = __mul__
 
 
+class Value(Jet):
+    """A jet that carries only its value enclosure ``f`` (``d1``, ``d2`` are not tracked):
+    the same expressions then enclose the value alone, at a fifth of the work."""
+
+    __slots__ = ()
+
+    def __init__(self, f: Interval) -> None:
+        # no derivative parts: a full Jet combined with a Value fails instead of misreading
+        self.f = f
+        self.d1 = self.d2 = None  # type: ignore[assignment]
+
+    def __add__(self, other: Scalar) -> Value:
+        return Value(self.f + (other.f if isinstance(other, Jet) else other))
+
+    __radd__ = __add__
+
+    def __neg__(self) -> Value:
+        return Value(-self.f)
+
+    def __mul__(self, other: Scalar) -> Value:
+        return Value(self.f * (other.f if isinstance(other, Jet) else other))
+
+    __rmul__ = __mul__
+
+
 def jet_sin_cos(x: Jet) -> tuple[Jet, Jet]:
     """``(sin x, cos x)`` by the chain rule: ``sin'' = cos x'' - sin x'^2`` and
-    ``cos'' = -sin x'' - cos x'^2``."""
+    ``cos'' = -sin x'' - cos x'^2`` (values only for a :class:`Value`)."""
+    if isinstance(x, Value):
+        return Value(interval_sin(x.f)), Value(interval_cos(x.f))
     s, c = interval_sin(x.f), interval_cos(x.f)
     d1_sq = x.d1.square()
     return (Jet(s, c * x.d1, c * x.d2 - s * d1_sq),
@@ -195,4 +222,4 @@ def add(a: Scalar, b: Scalar) -> Scalar:
     return a + b
 
 
-__all__ = ["Interval", "Jet", "add", "interval_cos", "interval_sin", "jet_sin_cos", "mul"]
+__all__ = ["Interval", "Jet", "Value", "add", "interval_cos", "interval_sin", "jet_sin_cos", "mul"]

@@ -42,7 +42,7 @@ import numpy as np
 
 from ur5e.errors import TorqueCertificateError
 from ur5e.interval_dynamics import torque_jets
-from ur5e.intervals import Interval, Jet
+from ur5e.intervals import Interval, Jet, Value
 
 if TYPE_CHECKING:
     from ur5e.model import UR5eModel
@@ -206,25 +206,29 @@ class _Attained:
 
 def certify_torque(trajectory: PiecewisePolynomial, model: UR5eModel,
                    allowed_Nm: np.ndarray, gap_Nm: np.ndarray, max_intervals: int,
+                   segments: np.ndarray | None = None, refine: bool = True,
                    ) -> TorqueCertificate:
     """Prove ``|tau_i(t)| <= allowed_Nm[i]`` at every instant, or find where it fails.
 
     ``allowed_Nm`` (n,) is each limit with its tolerance, ``gap_Nm`` (n,) how close the
     certified bound must come to the worst attained value; ``model`` a ``UR5eModel``.
-    Raises :class:`TorqueCertificateError` when more than ``max_intervals`` intervals are
-    needed.
+    Only ``segments`` (indices; default all) are certified; ``refine=False`` skips the final
+    search for the worst value (the verdict and bound do not need it). Raises
+    :class:`TorqueCertificateError` when more than ``max_intervals`` intervals are needed.
     """
-    M, n = trajectory.num_segments, trajectory.num_joints
+    n = trajectory.num_joints
     x, y, z = model.handles.payload_p_TP_m
     payload_p = (float(x), float(y), float(z))
-    seg = np.arange(M)
-    h = np.diff(trajectory.breaks_s)
+    seg = np.arange(trajectory.num_segments) if segments is None else np.asarray(segments)
+    M = seg.size
+    h = np.diff(trajectory.breaks_s)[seg]
     zeros = np.zeros(M)
     ivs = Subintervals(seg, zeros, h.copy(), _torques(trajectory, model, seg, zeros),
                      _torques(trajectory, model, seg, h))
     attained = _Attained(n)
     breaks = trajectory.breaks_s
-    attained.offer(np.vstack([ivs.tau_a, ivs.tau_b]), np.concatenate([breaks[:-1], breaks[1:]]))
+    attained.offer(np.vstack([ivs.tau_a, ivs.tau_b]),
+                   np.concatenate([breaks[seg], breaks[seg + 1]]))
     bound = np.full(n, -np.inf)
     done: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
     processed, samples, depth = 0, 2 * M, 0
@@ -246,10 +250,35 @@ def certify_torque(trajectory: PiecewisePolynomial, model: UR5eModel,
         ivs = _halve(trajectory, model, ivs.take(~finished), attained)
         samples += ivs.seg.size // 2
         depth += 1
-    seg_d, a_d, b_d, w_d = (np.concatenate(x) for x in zip(*done))
-    _refine_worst(trajectory, model, attained, seg_d, a_d, b_d, w_d)
+    if refine and done:
+        seg_d, a_d, b_d, w_d = (np.concatenate(x) for x in zip(*done))
+        _refine_worst(trajectory, model, attained, seg_d, a_d, b_d, w_d)
     return TorqueCertificate(attained.value, attained.time_s, np.maximum(bound,
                              attained.magnitude), processed, samples, depth)
+
+
+def coarse_torque_bound(trajectory: PiecewisePolynomial, model: UR5eModel,
+                        starts: np.ndarray) -> np.ndarray:
+    """(G, n) bound on |tau| [N m] over each group of segments ``starts[g]`` ..
+    ``starts[g+1] - 1`` (the last group runs to the end): the Newton-Euler equations on the
+    hull of each group's enclosures of q, qd and qdd (values only, zeroth order). Rigorous
+    at any smoothness; loose where qdd sweeps a wide range within a group."""
+    seg = np.arange(trajectory.num_segments)
+    e = derivative_enclosures(trajectory, seg, np.zeros(seg.size), np.diff(trajectory.breaks_s))
+    hulls = [(np.minimum.reduceat(x.lo, starts, axis=0), np.maximum.reduceat(x.hi, starts,
+                                                                             axis=0))
+             for x in e[:3]]
+    n = trajectory.num_joints
+    q, qd, qdd = ([Value(Interval(lo[:, i], hi[:, i])) for i in range(n)] for lo, hi in hulls)
+    x, y, z = model.handles.payload_p_TP_m
+    tau = torque_jets(q, qd, qdd, model.payload_kg, (float(x), float(y), float(z)))
+    bound = np.zeros((starts.size, n))
+    for i, t in enumerate(tau):
+        if isinstance(t, Jet):
+            bound[:, i] = t.f.magnitude()
+        else:
+            bound[:, i] = abs(t)
+    return bound
 
 
 def _halve(trajectory: PiecewisePolynomial, model: UR5eModel, ivs: Subintervals,

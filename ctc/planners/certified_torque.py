@@ -14,7 +14,7 @@ which joint breaks its limit, when and by how much.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -24,7 +24,7 @@ from ctc.planners.base import PlanStatus
 from ctc.topp.critical import torque_scale
 from ur5e.errors import TorqueCertificateError
 from ur5e.model import UR5eModel
-from ur5e.torque_certificate import TorqueCertificate, certify_torque
+from ur5e.torque_certificate import TorqueCertificate, certify_torque, coarse_torque_bound
 
 # Certify-and-raise rounds before the planner gives up with an error.
 CERTIFY_ROUNDS = 8
@@ -34,6 +34,8 @@ LANDING_REL = 1e-7
 # After a violation, how closely the certificate locates the worst instant (fraction of
 # each limit); before one, intervals settle as soon as they are proven (no gap asked).
 LOCATE_GAP_REL = 1e-4
+# Segments per group of the coarse (zeroth-order) bound that clears most of a trajectory.
+SEGMENTS_PER_GROUP = 8
 # Subdivision work allowed, as the verification check allows it.
 MAX_INTERVALS_PER_SEGMENT = 2000
 MIN_INTERVALS = 200_000
@@ -82,11 +84,24 @@ def certified_torque_scale(trajectory: JointTrajectory, model: UR5eModel,
 
 def _certificate(trajectory: JointTrajectory, model: UR5eModel, limits: np.ndarray,
                  gap: np.ndarray, planner: str) -> TorqueCertificate:
-    """The torque certificate of ``trajectory`` against ``limits``, its work errors as the
-    planner's."""
-    budget = max(MIN_INTERVALS, MAX_INTERVALS_PER_SEGMENT * trajectory.num_segments)
+    """The torque certificate of ``trajectory`` against ``limits``, coarse then fine: groups
+    of :data:`SEGMENTS_PER_GROUP` segments proven by a zeroth-order bound
+    (:func:`ur5e.torque_certificate.coarse_torque_bound`) need no more; the segments of the
+    other groups are certified one by one. Its work errors are the planner's."""
+    segments = trajectory.num_segments
+    starts = np.arange(0, segments, SEGMENTS_PER_GROUP)
+    coarse = coarse_torque_bound(trajectory, model, starts)
+    proven = np.all(coarse <= limits, axis=1)
+    coarse_bound = coarse[proven].max(axis=0) if proven.any() else np.zeros(limits.size)
+    open_segments = np.flatnonzero(~proven[np.arange(segments) // SEGMENTS_PER_GROUP])
+    if open_segments.size == 0:
+        zeros = np.zeros(limits.size)
+        return TorqueCertificate(zeros, zeros, coarse_bound, int(starts.size), 0, 0)
+    budget = max(MIN_INTERVALS, MAX_INTERVALS_PER_SEGMENT * open_segments.size)
     try:
-        return certify_torque(trajectory, model, limits, gap, budget)
+        fine = certify_torque(trajectory, model, limits, gap, budget, open_segments,
+                              refine=bool(np.all(np.isfinite(gap))))
+        return replace(fine, bound_Nm=np.maximum(fine.bound_Nm, coarse_bound))
     except TorqueCertificateError as exc:
         raise PlanningError(f"torque cannot be certified: {exc}", planner=planner,
                             status=PlanStatus.LIMITS_VIOLATED,
