@@ -172,7 +172,8 @@ class Value(Jet):
     __slots__ = ()
 
     def __init__(self, f: Interval) -> None:
-        # no derivative parts: a full Jet combined with a Value fails instead of misreading
+        # No derivative parts. A full Jet combined with a Value gives a Value: Python calls
+        # the subclass's reflected operator first, so a Jet never reads these.
         self.f = f
         self.d1 = self.d2 = None  # type: ignore[assignment]
 

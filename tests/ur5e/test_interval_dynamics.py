@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ur5e.interval_dynamics import torque_jets
-from ur5e.intervals import Interval, Jet
+from ur5e.intervals import Interval, Jet, Value
 from ur5e.model import load_model
 
 RNG_SEED = 20261222
@@ -64,3 +64,30 @@ def test_time_derivatives_match_finite_differences(ur5e_model_5kg):
         scale2 = 1e-3 * (1.0 + np.abs(second[:, i]))
         assert np.all(np.abs(t.d1.lo - first[:, i]) <= scale1), i
         assert np.all(np.abs(t.d2.lo - second[:, i]) <= scale2), i
+
+
+def test_value_jets_enclose_the_same_torque_as_full_jets():
+    """Seeded random boxes of (q, qd, qdd): value-only jets give the very enclosure of the
+    torque that full jets give as their value part; a full jet mixed in yields a value."""
+    rng = np.random.default_rng(RNG_SEED + 7)
+    K = 20
+    centre = [rng.uniform(-2.0, 2.0, (K, 6)) for _ in range(3)]
+    width = [rng.uniform(0.0, 0.2, (K, 6)) for _ in range(3)]
+    box = [Interval(c - w, c + w) for c, w in zip(centre, width)]
+    zero = Interval.point(np.zeros(K))
+
+    def column(x: Interval, i: int) -> Interval:
+        return Interval(x.lo[:, i], x.hi[:, i])
+
+    full = [[Jet(column(b, i), zero, zero) for i in range(6)] for b in box]
+    values = [[Value(column(b, i)) for i in range(6)] for b in box]
+    tau_full = torque_jets(*full, 5.0, (0.0, 0.0, 0.05))
+    tau_value = torque_jets(*values, 5.0, (0.0, 0.0, 0.05))
+    for f, v in zip(tau_full, tau_value):
+        assert isinstance(f, Jet) and isinstance(v, Value)
+        np.testing.assert_array_equal(f.f.lo, v.f.lo)
+        np.testing.assert_array_equal(f.f.hi, v.f.hi)
+    mixed = full[0][0] * values[0][1] + full[1][0]
+    assert isinstance(mixed, Value)
+    expected = column(box[0], 0) * column(box[0], 1) + column(box[1], 0)
+    np.testing.assert_array_equal(mixed.f.lo, expected.lo)

@@ -12,6 +12,7 @@ from ur5e.errors import TorqueCertificateError
 from ur5e.torque_certificate import (
     Subintervals,
     certify_torque,
+    coarse_torque_bound,
     curvature_enclosure,
     derivative_enclosures,
     envelope,
@@ -91,3 +92,19 @@ def test_work_beyond_the_budget_is_an_error(ur5e_model_5kg):
     allowed = dense_peak(traj, ur5e_model_5kg, 2001)
     with pytest.raises(TorqueCertificateError, match="not certified within 40 intervals"):
         certify_torque(traj, ur5e_model_5kg, allowed, np.zeros(6), 40)
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_coarse_bound_holds_dense_torque_in_every_group(seed, ur5e_model_5kg):
+    """Seeded random trajectories cut into seeded groups of segments: the zeroth-order bound
+    of each group is at least every densely sampled |tau| in it."""
+    traj = random_trajectory(seed + 30, segments=9, scale=2.0)
+    rng = np.random.default_rng(RNG_SEED + 40 + seed)
+    starts = np.concatenate([[0], np.sort(rng.choice(np.arange(1, 9), 3, replace=False))])
+    bound = coarse_torque_bound(traj, ur5e_model_5kg, starts)
+    ends = np.append(starts[1:], traj.num_segments)
+    for g, (first, last) in enumerate(zip(starts, ends)):
+        t = np.linspace(traj.breaks_s[first], traj.breaks_s[last], 2001)
+        tau = ur5e_model_5kg.inverse_dynamics_batch(traj.position(t), traj.velocity(t),
+                                                    traj.acceleration(t))
+        assert np.all(np.abs(tau) <= bound[g]), g
