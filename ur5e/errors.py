@@ -50,12 +50,10 @@ class InverseKinematicsError(ToolkitError):
 
 class TorqueCertificateError(ToolkitError):
     """Joint torque along a trajectory could not be certified (the work budget ran out, or
-    an interval touching the limit within rounding cannot be split); carries the time [s]
-    where, and what was expected."""
+    an interval touching the limit within rounding cannot be split): ``time_s`` is where,
+    ``budget`` the intervals allowed (None when the budget was not the cause)."""
 
-    def __init__(self, message: str, *, name: str, value: object = None,
-                 expected: object = None) -> None:
+    def __init__(self, message: str, *, time_s: float, budget: int | None = None) -> None:
         super().__init__(message)
-        self.name = name
-        self.value = value
-        self.expected = expected
+        self.time_s = time_s
+        self.budget = budget

@@ -293,7 +293,7 @@ def _halve(trajectory: PiecewisePolynomial, model: UR5eModel, ivs: Subintervals,
             f"torque cannot be certified on segment {int(ivs.seg[k])} near t = "
             f"{trajectory.breaks_s[ivs.seg[k]] + ivs.a[k]:.17g} s: the interval cannot be "
             "split further (the torque touches the limit within rounding)",
-            name="torque", value=float(trajectory.breaks_s[ivs.seg[k]] + ivs.a[k]))
+            time_s=float(trajectory.breaks_s[ivs.seg[k]] + ivs.a[k]))
     tau_m = _torques(trajectory, model, ivs.seg, mid)
     attained.offer(tau_m, trajectory.breaks_s[ivs.seg] + mid)
     return Subintervals(np.concatenate([ivs.seg, ivs.seg]), np.concatenate([ivs.a, mid]),
@@ -345,5 +345,4 @@ def _over_budget(trajectory: PiecewisePolynomial, ivs: Subintervals, bound_w: np
     raise TorqueCertificateError(
         f"torque not certified within {max_intervals} intervals: {ivs.seg.size} still open, "
         f"e.g. joint {int(i) + 1} near t = {t:.9g} s (bound {bound_w[k, i]:.9g} N m vs "
-        f"{allowed_Nm[i]:.9g} N m allowed)", name="torque", value=t,
-        expected=f"at most {max_intervals} intervals")
+        f"{allowed_Nm[i]:.9g} N m allowed)", time_s=t, budget=max_intervals)

@@ -105,7 +105,7 @@ def _certificate(trajectory: JointTrajectory, model: UR5eModel, limits: np.ndarr
     except TorqueCertificateError as exc:
         raise PlanningError(f"torque cannot be certified: {exc}", planner=planner,
                             status=PlanStatus.LIMITS_VIOLATED,
-                            details={"time_s": exc.value, "expected": exc.expected}) from exc
+                            details={"time_s": exc.time_s, "budget": exc.budget}) from exc
 
 
 def _raise_factor(trajectory: JointTrajectory, model: UR5eModel, limits: np.ndarray,

@@ -60,8 +60,9 @@ class TorqueCheck(Check):
         try:
             cert = certify_torque(trajectory, model, allowed, BOUND_GAP_REL * limits, budget)
         except TorqueCertificateError as exc:
-            raise VerificationError(str(exc), name=exc.name, value=exc.value,
-                                    expected=exc.expected) from exc
+            expected = None if exc.budget is None else f"at most {exc.budget} intervals"
+            raise VerificationError(str(exc), name="torque", value=exc.time_s,
+                                    expected=expected) from exc
         details = {"intervals": cert.intervals, "samples": cert.samples,
                    "subdivision_depth": cert.depth, "payload_kg": model.payload_kg}
         per_joint = [{"certified_bound_Nm": float(b), "allowed_Nm": float(a)}

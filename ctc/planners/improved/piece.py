@@ -1,7 +1,8 @@
 """One stop-free piece of the improved CTC: retimed, composed, then made to touch its limits.
 
 The finished trajectory is measured against the spec (exactly for the kinematic limits, at
-every grid point for torque) as critical scales. Between rests a uniform time scale does
+every grid point for torque) as critical scales, and its torque is then certified at every
+instant (:mod:`ctc.planners.certified_torque`). Between rests a uniform time scale does
 this exactly (the critical T of the paper). A piece that starts or ends moving would lose
 its boundary state under a time scale, so instead the limits that overshoot between grid
 points are tightened by their excess and the piece retimed. Either way the piece is checked

@@ -20,7 +20,8 @@
    trajectory that passes every waypoint and meets the boundary states exactly.
 5. **Critical test** (:mod:`ctc.planners.improved.piece`): the finished trajectory is
    checked exactly (kinematic limits) and at every grid point (torque), and played at its
-   critical scale, the factor at which the binding limit is just touched. If the check
+   critical scale, the factor at which the binding limit is just touched, or slower until
+   its torque is certified at every instant (:mod:`ctc.planners.certified_torque`). If the check
    still fails the planner raises; it never returns a trajectory that breaks a limit.
 
 The adaptive scaling filter of Fig. 2 / Eq. 15 (:mod:`ctc.online.scaling_filter.filter`)
