@@ -17,6 +17,7 @@ from ctc.planners.traditional import (
     cubic_coefficients,
     max_critical_function,
 )
+from verification.bench.problems import random_task
 from verification.suite import verify
 
 SEED = 11
@@ -127,3 +128,13 @@ def test_spec_without_torque_limits_plans_kinematically():
     result = TraditionalCtcPlanner().plan(PlanningProblem(TABLE1, spec))
     assert result.details["torque_time_scale"] == 1.0
     assert verify(result.trajectory, spec, waypoints=TABLE1).passed
+
+
+def test_random_task_8068_keeps_torque_between_samples(model_cache):
+    """Bench task random/8068, whose 2 kHz sampled torque scale missed 2.7e-5 N m on the
+    shoulder: the plan passes the certified torque check (every instant)."""
+    problem = random_task(8068).problem
+    trajectory = TraditionalCtcPlanner().plan(problem).trajectory
+    report = verify(trajectory, problem.spec, model=model_cache.get(problem.spec.payload_kg))
+    torque = [r for r in report.results if r.check == "torque"]
+    assert torque and all(r.passed for r in torque), [r for r in torque if not r.passed]
