@@ -46,3 +46,14 @@ class InverseKinematicsError(ToolkitError):
         self.position_error_m = position_error_m
         self.rotation_error_rad = rotation_error_rad
         self.iterations = iterations
+
+
+class TorqueCertificateError(ToolkitError):
+    """Joint torque along a trajectory could not be certified (the work budget ran out, or
+    an interval touching the limit within rounding cannot be split): ``time_s`` is where,
+    ``budget`` the intervals allowed (None when the budget was not the cause)."""
+
+    def __init__(self, message: str, *, time_s: float, budget: int | None = None) -> None:
+        super().__init__(message)
+        self.time_s = time_s
+        self.budget = budget

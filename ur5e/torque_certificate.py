@@ -36,13 +36,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from ctc.core.trajectory import JointTrajectory
+from ur5e.errors import TorqueCertificateError
 from ur5e.interval_dynamics import torque_jets
-from ur5e.intervals import Interval, Jet
-from verification.errors import VerificationError
+from ur5e.intervals import Interval, Jet, Value
+
+if TYPE_CHECKING:
+    from ur5e.model import UR5eModel
 
 # Taylor orders needed: q .. qdd and their first two time derivatives (up to snap)
 JET_ORDERS = 5
@@ -51,6 +54,26 @@ HORNER_ROUNDING = 1e-14
 # how many intervals are searched for the worst value per joint at the end
 REFINED_INTERVALS_PER_JOINT = 4
 REFINE_XATOL_S = 1e-10
+
+
+class PiecewisePolynomial(Protocol):
+    """A joint trajectory q(t) as polynomial segments (what the certificate reads of it):
+    breaks (M+1,) [s] and, per derivative order o, coefficients (M, degree+1-o, n) in the
+    local time of each segment, lowest power first."""
+
+    @property
+    def breaks_s(self) -> np.ndarray: ...
+
+    @property
+    def num_segments(self) -> int: ...
+
+    @property
+    def num_joints(self) -> int: ...
+
+    @property
+    def degree(self) -> int: ...
+
+    def derivative_coefficients(self, order: int) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -81,7 +104,7 @@ class Subintervals:
                           self.tau_b[keep])
 
 
-def local_derivatives(trajectory: JointTrajectory, seg: np.ndarray, s: np.ndarray,
+def local_derivatives(trajectory: PiecewisePolynomial, seg: np.ndarray, s: np.ndarray,
                       orders: int) -> tuple[np.ndarray, np.ndarray]:
     """Derivatives 0..orders-1 (orders, K, n) of each segment ``seg`` (K,) at local time
     ``s`` (K,) [s], and a bound (orders, K, n) on their floating-point rounding."""
@@ -99,7 +122,7 @@ def local_derivatives(trajectory: JointTrajectory, seg: np.ndarray, s: np.ndarra
     return out, err
 
 
-def derivative_enclosures(trajectory: JointTrajectory, seg: np.ndarray, a: np.ndarray,
+def derivative_enclosures(trajectory: PiecewisePolynomial, seg: np.ndarray, a: np.ndarray,
                           b: np.ndarray) -> list[Interval]:
     """Enclosures (orders 0..4, each (K, n)) of q .. snap over ``[a, b]`` of segment ``seg``.
 
@@ -120,7 +143,7 @@ def derivative_enclosures(trajectory: JointTrajectory, seg: np.ndarray, a: np.nd
     return out
 
 
-def curvature_enclosure(trajectory: JointTrajectory, ivs: Subintervals, payload_kg: float,
+def curvature_enclosure(trajectory: PiecewisePolynomial, ivs: Subintervals, payload_kg: float,
                         payload_p_TP_m: tuple[float, float, float],
                         ) -> tuple[np.ndarray, np.ndarray]:
     """(K, n) lower and upper bounds of d^2 tau / dt^2 over each interval [N m/s^2]."""
@@ -181,24 +204,31 @@ class _Attained:
         self.time_s = np.where(better, times_s[k], self.time_s)
 
 
-def certify_torque(trajectory: JointTrajectory, model, allowed_Nm: np.ndarray,
-                   gap_Nm: np.ndarray, max_intervals: int) -> TorqueCertificate:
+def certify_torque(trajectory: PiecewisePolynomial, model: UR5eModel,
+                   allowed_Nm: np.ndarray, gap_Nm: np.ndarray, max_intervals: int,
+                   segments: np.ndarray | None = None, refine: bool = True,
+                   ) -> TorqueCertificate:
     """Prove ``|tau_i(t)| <= allowed_Nm[i]`` at every instant, or find where it fails.
 
     ``allowed_Nm`` (n,) is each limit with its tolerance, ``gap_Nm`` (n,) how close the
     certified bound must come to the worst attained value; ``model`` a ``UR5eModel``.
-    Raises :class:`VerificationError` when more than ``max_intervals`` intervals are needed.
+    Only ``segments`` (indices; default all) are certified; ``refine=False`` skips the final
+    search for the worst value (the verdict and bound do not need it). Raises
+    :class:`TorqueCertificateError` when more than ``max_intervals`` intervals are needed.
     """
-    M, n = trajectory.num_segments, trajectory.num_joints
-    payload_p = tuple(model.handles.payload_p_TP_m)
-    seg = np.arange(M)
-    h = np.diff(trajectory.breaks_s)
+    n = trajectory.num_joints
+    x, y, z = model.handles.payload_p_TP_m
+    payload_p = (float(x), float(y), float(z))
+    seg = np.arange(trajectory.num_segments) if segments is None else np.asarray(segments)
+    M = seg.size
+    h = np.diff(trajectory.breaks_s)[seg]
     zeros = np.zeros(M)
     ivs = Subintervals(seg, zeros, h.copy(), _torques(trajectory, model, seg, zeros),
                      _torques(trajectory, model, seg, h))
     attained = _Attained(n)
     breaks = trajectory.breaks_s
-    attained.offer(np.vstack([ivs.tau_a, ivs.tau_b]), np.concatenate([breaks[:-1], breaks[1:]]))
+    attained.offer(np.vstack([ivs.tau_a, ivs.tau_b]),
+                   np.concatenate([breaks[seg], breaks[seg + 1]]))
     bound = np.full(n, -np.inf)
     done: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
     processed, samples, depth = 0, 2 * M, 0
@@ -220,13 +250,38 @@ def certify_torque(trajectory: JointTrajectory, model, allowed_Nm: np.ndarray,
         ivs = _halve(trajectory, model, ivs.take(~finished), attained)
         samples += ivs.seg.size // 2
         depth += 1
-    seg_d, a_d, b_d, w_d = (np.concatenate(x) for x in zip(*done))
-    _refine_worst(trajectory, model, attained, seg_d, a_d, b_d, w_d)
+    if refine and done:
+        seg_d, a_d, b_d, w_d = (np.concatenate(x) for x in zip(*done))
+        _refine_worst(trajectory, model, attained, seg_d, a_d, b_d, w_d)
     return TorqueCertificate(attained.value, attained.time_s, np.maximum(bound,
                              attained.magnitude), processed, samples, depth)
 
 
-def _halve(trajectory: JointTrajectory, model, ivs: Subintervals,
+def coarse_torque_bound(trajectory: PiecewisePolynomial, model: UR5eModel,
+                        starts: np.ndarray) -> np.ndarray:
+    """(G, n) bound on |tau| [N m] over each group of segments ``starts[g]`` ..
+    ``starts[g+1] - 1`` (the last group runs to the end): the Newton-Euler equations on the
+    hull of each group's enclosures of q, qd and qdd (values only, zeroth order). Rigorous
+    at any smoothness; loose where qdd sweeps a wide range within a group."""
+    seg = np.arange(trajectory.num_segments)
+    e = derivative_enclosures(trajectory, seg, np.zeros(seg.size), np.diff(trajectory.breaks_s))
+    hulls = [(np.minimum.reduceat(x.lo, starts, axis=0), np.maximum.reduceat(x.hi, starts,
+                                                                             axis=0))
+             for x in e[:3]]
+    n = trajectory.num_joints
+    q, qd, qdd = ([Value(Interval(lo[:, i], hi[:, i])) for i in range(n)] for lo, hi in hulls)
+    x, y, z = model.handles.payload_p_TP_m
+    tau = torque_jets(q, qd, qdd, model.payload_kg, (float(x), float(y), float(z)))
+    bound = np.zeros((starts.size, n))
+    for i, t in enumerate(tau):
+        if isinstance(t, Jet):
+            bound[:, i] = t.f.magnitude()
+        else:
+            bound[:, i] = abs(t)
+    return bound
+
+
+def _halve(trajectory: PiecewisePolynomial, model: UR5eModel, ivs: Subintervals,
            attained: _Attained) -> Subintervals:
     """Each interval split at its midpoint (one new torque sample each)."""
     if ivs.seg.size == 0:
@@ -234,11 +289,11 @@ def _halve(trajectory: JointTrajectory, model, ivs: Subintervals,
     mid = 0.5 * (ivs.a + ivs.b)
     if np.any((mid <= ivs.a) | (mid >= ivs.b)):
         k = int(np.flatnonzero((mid <= ivs.a) | (mid >= ivs.b))[0])
-        raise VerificationError(
+        raise TorqueCertificateError(
             f"torque cannot be certified on segment {int(ivs.seg[k])} near t = "
             f"{trajectory.breaks_s[ivs.seg[k]] + ivs.a[k]:.17g} s: the interval cannot be "
             "split further (the torque touches the limit within rounding)",
-            name="torque", value=float(trajectory.breaks_s[ivs.seg[k]] + ivs.a[k]))
+            time_s=float(trajectory.breaks_s[ivs.seg[k]] + ivs.a[k]))
     tau_m = _torques(trajectory, model, ivs.seg, mid)
     attained.offer(tau_m, trajectory.breaks_s[ivs.seg] + mid)
     return Subintervals(np.concatenate([ivs.seg, ivs.seg]), np.concatenate([ivs.a, mid]),
@@ -246,14 +301,15 @@ def _halve(trajectory: JointTrajectory, model, ivs: Subintervals,
                       np.vstack([tau_m, ivs.tau_b]))
 
 
-def _torques(trajectory: JointTrajectory, model, seg: np.ndarray, s: np.ndarray) -> np.ndarray:
+def _torques(trajectory: PiecewisePolynomial, model: UR5eModel, seg: np.ndarray,
+             s: np.ndarray) -> np.ndarray:
     """(K, n) inverse dynamics on segment ``seg`` (K,) at local time ``s`` (K,) [s]."""
     d, _ = local_derivatives(trajectory, seg, s, 3)
     return model.inverse_dynamics_batch(d[0], d[1], d[2])
 
 
-def _refine_worst(trajectory: JointTrajectory, model, attained: _Attained, seg: np.ndarray,
-                  a: np.ndarray, b: np.ndarray, w: np.ndarray) -> None:
+def _refine_worst(trajectory: PiecewisePolynomial, model: UR5eModel, attained: _Attained,
+                  seg: np.ndarray, a: np.ndarray, b: np.ndarray, w: np.ndarray) -> None:
     """Search the intervals that may hold a larger |tau_i| than attained, largest bound first."""
     from scipy.optimize import minimize_scalar
 
@@ -271,7 +327,7 @@ def _refine_worst(trajectory: JointTrajectory, model, attained: _Attained, seg: 
                            np.array([trajectory.breaks_s[seg[k]] + s]))
 
 
-def _segment_torque(trajectory: JointTrajectory, model, seg: int):
+def _segment_torque(trajectory: PiecewisePolynomial, model: UR5eModel, seg: int):
     """tau(s) (n,) [N m] on segment ``seg`` at local time s [s], for a scalar search."""
     coefficients = [trajectory.derivative_coefficients(o)[seg] for o in range(3)]
 
@@ -282,12 +338,11 @@ def _segment_torque(trajectory: JointTrajectory, model, seg: int):
     return torque_at
 
 
-def _over_budget(trajectory: JointTrajectory, ivs: Subintervals, bound_w: np.ndarray,
+def _over_budget(trajectory: PiecewisePolynomial, ivs: Subintervals, bound_w: np.ndarray,
                  allowed_Nm: np.ndarray, max_intervals: int) -> None:
     k, i = np.unravel_index(int(np.argmax(bound_w - allowed_Nm)), bound_w.shape)
     t = float(trajectory.breaks_s[ivs.seg[k]] + ivs.a[k])
-    raise VerificationError(
+    raise TorqueCertificateError(
         f"torque not certified within {max_intervals} intervals: {ivs.seg.size} still open, "
         f"e.g. joint {int(i) + 1} near t = {t:.9g} s (bound {bound_w[k, i]:.9g} N m vs "
-        f"{allowed_Nm[i]:.9g} N m allowed)", name="torque", value=t,
-        expected=f"at most {max_intervals} intervals")
+        f"{allowed_Nm[i]:.9g} N m allowed)", time_s=t, budget=max_intervals)
