@@ -70,6 +70,7 @@ from ctc.online.scaling_filter.config import FilterStatus
 from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
 from ctc.planners.base import Planner
 from ctc.planners.improved.search import ReferenceSeed
+from ctc.warmup import warm_up
 from ur5e.errors import ToolkitError
 from ur5e.model import UR5eModel, load_model
 
@@ -85,7 +86,8 @@ class OnlinePlanner:
     ``spec`` is the base spec (its rated accelerations are replaced by the limits in use);
     ``planner`` any :class:`Planner` (default: the improved CTC); ``model`` the arm with the
     spec's payload for the filter's torque rows (loaded when the spec limits torque).
-    ``replans`` records every replan in order. With :attr:`WorkerMode.THREAD` call
+    ``replans`` records every replan in order; ``warm_up_s`` the seconds each kernel
+    module took to compile or load when the planner was built (before any step). With :attr:`WorkerMode.THREAD` call
     :meth:`close` when done (it stops the worker thread).
     """
 
@@ -93,6 +95,9 @@ class OnlinePlanner:
                  config: OnlineConfig | None = None, model: UR5eModel | None = None) -> None:
         self.config = config or OnlineConfig()
         self.spec = spec
+        # compile (or load from numba's cache) every kernel now, before the loop's first
+        # step: seconds per kernel module, never part of a step or replan latency
+        self.warm_up_s = warm_up()
         if planner is None:
             from ctc.planners.improved.planner import ImprovedCtcPlanner
 

@@ -332,7 +332,7 @@ class ClosedLoopSimulation:
             LatencyStats.of(rec.ekf_s, "AccelerationLimitEstimator.observe, every cycle"),
             status_counts(s.filter_status), ekf_figures(s, drop_time_s),
             saturated_cycles(s.torque_Nm), s if cfg.record_series else None, optimised, gaps,
-            responses)
+            responses, dict(run.online.warm_up_s))
 
 
 def _sleep_until(wall_s: float) -> None:

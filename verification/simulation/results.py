@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -116,6 +116,7 @@ class SimulationResult:
     optimised_replan_latency: LatencyStats | None = None
     plan_gaps: tuple[dict, ...] = ()
     response_gaps: tuple[dict, ...] = ()
+    warm_up_s: dict[str, float] = field(default_factory=dict)
 
     @property
     def successful_replans(self) -> int:
@@ -145,6 +146,7 @@ class SimulationResult:
             "plan_gaps": list(self.plan_gaps),
             "response_gaps": list(self.response_gaps),
             "ekf_latency_s": self.ekf_latency.to_dict(),
+            "warm_up_s": {"total": sum(self.warm_up_s.values()), **self.warm_up_s},
             "motion_end_s": self.motion_end_s,
             "simulated_s": self.simulated_s,
             "cycles": self.cycles,

@@ -18,6 +18,7 @@ def test_cli_writes_the_summary(tmp_path, capsys):
     assert "end-effector error" in text and "ruckig replan" in text
     data = json.loads(out.read_text())
     assert data["scenario"] == "table1" and "series" in data and "peer_latency_s" in data
+    assert "warm-up:" in text and data["warm_up_s"]["total"] >= 0.0
     assert csv.read_text().startswith("t_s,ee_err_x_mm")
 
 
@@ -26,3 +27,15 @@ def test_cli_rejects_a_missing_output_directory(tmp_path):
     code = main(["simulate", "--scenario", "table1", "--json",
                  str(tmp_path / "missing" / "out.json")])
     assert code == 2
+
+
+def test_a_retimed_plan_without_a_played_time_prints_n_a_with_why():
+    """The plan-in-use line of a retime that is not the last plan says n/a and why."""
+    from verification.cli.commands.simulate import _gap
+
+    gap = {"time_s": 0.3, "plan_in_use": "retimed", "duration_s": None, "played_s": None,
+           "offline_improved_s": 1.2, "gap_rel": None, "played_gap_rel": None,
+           "error": None}
+    text = _gap(gap)
+    assert text.startswith("n/a (a retime keeps the running reference")
+    assert "not the run's last plan" in text and text.endswith("1.2000 s")

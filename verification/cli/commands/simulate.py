@@ -136,6 +136,8 @@ def _print_summary(result, peers) -> None:
         out.write(f"  planner replan: {result.optimised_replan_latency} (warm-started from "
                   f"the critical reference, beside the loop)\n")
     out.write(f"  step latency:   {result.step_latency}\n")
+    out.write(f"  warm-up:        {1e3 * sum(result.warm_up_s.values()):.1f} ms before the "
+              f"loop (compiling or loading the numba kernels; in no latency above)\n")
     for gap in result.plan_gaps:
         out.write(f"  plan in use at {gap['time_s']:.3f} s ({gap['plan_in_use']}): "
                   f"{_gap(gap)}\n")
@@ -168,7 +170,21 @@ def _gap(gap: dict) -> str:
         parts.append(f"reference {gap['duration_s']:.4f} s, {100 * gap['gap_rel']:+.2f}%")
     if gap["played_gap_rel"] is not None:
         parts.append(f"played {gap['played_s']:.4f} s, {100 * gap['played_gap_rel']:+.2f}%")
+    if not parts:
+        parts.append(f"n/a ({_no_figure_reason(gap)})")
     return "; ".join(parts) + f" against the offline improved {gap['offline_improved_s']:.4f} s"
+
+
+def _no_figure_reason(gap: dict) -> str:
+    """Why a plan in use has neither a reference nor a played duration to compare."""
+    if gap["duration_s"] is None:
+        what = "a retime keeps the running reference, so it has no duration of its own" \
+            if gap["plan_in_use"] == "retimed" else "the plan records no duration"
+    else:
+        what = "no reference duration"
+    played = "it is not the run's last plan, so no played time" \
+        if gap["played_s"] is None else "its played time does not compare"
+    return f"{what}; {played}"
 
 
 def _response(response: dict) -> str:
