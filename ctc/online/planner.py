@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 
 import numpy as np
@@ -67,6 +68,7 @@ from ctc.online.replan_worker import (
 )
 from ctc.online.replanning import ReferenceBuilder, waypoint_pass_times
 from ctc.online.scaling_filter.config import FilterStatus
+from ctc.online.scaling_filter.deferred import CapacityRequest
 from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
 from ctc.planners.base import Planner
 from ctc.planners.improved.search import ReferenceSeed
@@ -114,6 +116,12 @@ class OnlinePlanner:
         computer = StageComputer(self._builder, self.config, model, worker_model)
         self._executor: Executor = ThreadExecutor(computer) if threaded \
             else SimulatedExecutor(computer)
+        # the running filter's new controllable sets: a thread of their own (a replan on
+        # the replan thread may take tens of ms), or the loop's idle time
+        self._capacity_pool = ThreadPoolExecutor(max_workers=1,
+                                                 thread_name_prefix="ctc-capacity") \
+            if threaded else None
+        self._handed: CapacityRequest | None = None
         self._filter: AdaptiveScalingFilter | None = None
         self._ref_acc = self.limits_in_use.acceleration_rad_s2.copy()
         self._target: np.ndarray | None = None
@@ -167,6 +175,8 @@ class OnlinePlanner:
 
     def _use(self, scaling: AdaptiveScalingFilter, waypoints: np.ndarray, pass_s: np.ndarray,
              plan: PlanInUse) -> None:
+        # a new controllable set (new limits, a retime) is computed off the control path
+        scaling.defer_capacity(True)
         self._filter = scaling
         self._plan_target = waypoints
         self._ref_acc = self.limits_in_use.acceleration_rad_s2.copy()
@@ -201,11 +211,25 @@ class OnlinePlanner:
             again, wanted, plans = self._resubmit
             self._request(t_s, again, wanted, acc, plans)
         self._resubmit = None
+        self._hand_capacity()
         return setpoint
+
+    def _hand_capacity(self) -> None:
+        """Give the running filter's pending controllable set to the worker (a thread
+        starts on it now; the simulated worker computes it in :meth:`work`)."""
+        request = None if self._filter is None else self._filter.capacity_request
+        if request is None or request is self._handed or request.ready:
+            return
+        self._handed = request
+        if self._capacity_pool is not None:
+            self._capacity_pool.submit(request.compute)
 
     def work(self) -> None:
         """Let the worker compute (:attr:`WorkerMode.SIMULATED`: the loop's idle time
         between cycles, outside ``step()``; a thread works on its own)."""
+        if self._capacity_pool is None and self._handed is not None:
+            self._handed.compute()
+            self._handed = None
         self._executor.work()
 
     def wait_for_worker(self, timeout_s: float = 30.0) -> None:
@@ -221,6 +245,8 @@ class OnlinePlanner:
         if self._job is not None:
             self._job.cancelled.set()
         self._executor.close()
+        if self._capacity_pool is not None:
+            self._capacity_pool.shutdown(wait=True, cancel_futures=True)
 
     def _trigger(self, t_s: float, target: np.ndarray) -> ReplanTrigger | None:
         if self._retry_after_s is not None and t_s < self._retry_after_s - 1e-12:

@@ -148,7 +148,9 @@ class StageComputer:
                                    id(scaling.spec): scaling.spec}
         if scaling.model is not None:
             memo[id(scaling.model)] = self.worker_model
-        return copy.deepcopy(scaling, memo)
+        duplicate = copy.deepcopy(scaling, memo)
+        duplicate.defer_capacity(False)  # the worker computes its sets where it runs
+        return duplicate
 
     def frozen(self, origin: Origin) -> Origin:
         """The origin with a private copy of a live running filter."""

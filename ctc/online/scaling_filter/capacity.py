@@ -13,6 +13,11 @@ controllable, so the set never slows a reference that keeps its own limits.
 
 Past the limits (:mod:`ctc.online.scaling_filter.excess`) the set followed is the one for
 the limits inflated by a factor lambda; the set for the real limits is kept to go back to.
+
+With ``deferred`` (the control loop's filter) a new set is never computed in the cycle: the
+set held is scaled into the new limits at once and the exact one is computed off the
+control path (:mod:`ctc.online.scaling_filter.deferred`), taken when ready. The excess path
+above still computes its inflated sets in the cycle.
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ import numpy as np
 
 from ctc.core.spec import ConstraintSpec
 from ctc.online.scaling_filter.config import FilterConfig
+from ctc.online.scaling_filter.deferred import CapacityRequest, interim_factor
 from ctc.online.scaling_filter.grid import LookaheadGrid
 from ctc.online.scaling_filter.limits import LimitsInForce
 from ctc.topp.retiming import (
@@ -47,6 +53,7 @@ class BackwardPass:
         self._spec = spec
         self._derating = np.array(spec.velocity_derating_per_s, dtype=float)
         self._derating_list = self._derating.tolist()
+        self.derated = bool(np.any(self._derating > 0.0))
 
     def bounds(self, sigma: float, acceleration: np.ndarray, velocity: np.ndarray,
                utilisation: float, rate_cap_b: float) -> np.ndarray:
@@ -207,15 +214,18 @@ class ControllableSet:
         self._full_b: np.ndarray | None = None
         self._normal: tuple[np.ndarray | None, np.ndarray] = (None,
                                                               limits.acceleration_rad_s2)
+        self.deferred = False
+        self.pending: CapacityRequest | None = None
         self.refresh(sigma)
 
     # -- keeping it up to date ---------------------------------------------------------------
-    def refresh(self, sigma: float) -> None:
+    def refresh(self, sigma: float, previous: LimitsInForce | None = None) -> None:
         """Recompute the set when the limits fell below the ones it is for, or rose well
-        above them (to give the speed back); else keep it (it stays safe)."""
+        above them (to give the speed back); else keep it (it stays safe). ``previous``:
+        the limits in force before (the ones a capacity of 1 was kept under)."""
         limits = self._limits
         if self._rate_max <= 1.0 and limits.keeps_reference:
-            self._cap_b, self._cap_for = None, None
+            self._cap_b, self._cap_for, self.pending = None, None, None
             return
         acc, vel = limits.acceleration_rad_s2, limits.velocity_rad_s
         if self._cap_for is not None:
@@ -225,16 +235,58 @@ class ControllableSet:
             looser = np.any(acc > acc_for * loosen) or np.any(vel > vel_for * loosen)
             if not (tighter or looser):
                 return
+        held_for = self._cap_for
         self._cap_for = (acc.copy(), vel.copy())
+        if self.deferred:
+            self._defer(sigma, held_for, previous)
+            return
+        self.pending = None
         self._cap_acc = acc * (1.0 - self._margin)
         self._cap_b = self._pass.bounds(sigma, acc, vel, 1.0 - self._margin, self.rate_cap_b)
 
+    def _defer(self, sigma: float, held_for: tuple[np.ndarray, np.ndarray] | None,
+               previous: LimitsInForce | None) -> None:
+        """The set held, scaled into the limits in force now (exactly inside their set),
+        and the exact set asked for off the control path."""
+        acc, vel = self._limits.acceleration_rad_s2, self._limits.velocity_rad_s
+        if self._cap_b is not None:
+            base, base_acc = self._cap_b, self._cap_acc
+            acc_for, vel_for = held_for if held_for is not None else (acc, vel)
+        else:  # capacity 1: every rate in [0, 1] under the limits that kept the reference
+            kept = previous if previous is not None else self._limits
+            acc_for, vel_for = kept.acceleration_rad_s2, kept.velocity_rad_s
+            base, base_acc = np.ones(self._pass.grid.s.size), acc_for
+        c = interim_factor(acc_for, vel_for, acc, vel, self._pass.derated)
+        self._cap_b = np.minimum(base * c, self.rate_cap_b)
+        self._cap_acc = np.minimum(base_acc * c, acc * (1.0 - self._margin))
+        self._full_b = None
+        self.pending = CapacityRequest(self._pass, sigma, acc.copy(), vel.copy(),
+                                       1.0 - self._margin, self.rate_cap_b)
+
+    def take_ready(self) -> None:
+        """Take the exact set once it is computed (computed now when not ``deferred``)."""
+        request = self.pending
+        if request is None:
+            return
+        if not self.deferred:
+            request.compute()
+        if request.result is None:
+            return
+        self.pending = None
+        margin, full = request.result
+        acc = request.acceleration_rad_s2 * request.utilisation
+        if self.excess_factor != 1.0:
+            self._normal = (margin, acc)  # the set to go back to
+            return
+        self._cap_b, self._cap_acc, self._full_b = margin, acc, full
+
     def new_limits(self, limits: LimitsInForce, sigma: float) -> None:
         """New limits in force: back to lambda = 1, and the set refreshed for them."""
+        previous = self._limits
         self._limits = limits
         self.excess_factor = 1.0
         self._full_b = None
-        self.refresh(sigma)
+        self.refresh(sigma, previous)
 
     def retime(self, rate_max: float, sigma: float) -> None:
         """A new fastest rate: the set recomputed for it."""
@@ -275,6 +327,10 @@ class ControllableSet:
         """The controllable b at ``sigma`` under the full limits in force, without the margin
         (the set computed from ``sigma_now`` on the first time it is asked for)."""
         acc = self._limits.acceleration_rad_s2
+        if self._full_b is None and self.deferred and self._cap_b is not None:
+            # the set with the margin lies inside the full one (the exact full set is on
+            # its way with the pending request)
+            return self._pass.reach(self._cap_b, sigma, self._cap_acc, v, a)
         if self._full_b is None:
             self._full_b = self._pass.bounds(sigma_now, acc, self._limits.velocity_rad_s, 1.0,
                                              self.rate_cap_b)

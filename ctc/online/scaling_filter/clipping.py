@@ -195,11 +195,19 @@ class RateClipper:
         """The rate is above the controllable set computed with the margin; ``low`` is the
         least path acceleration the setpoint's rows allow.
 
-        If braking at the limit still reaches the set computed without the margin, do that
+        While the exact set is being computed off the control path, or if braking at the
+        limit still reaches the set computed without the margin, do that
         (BRAKING_AT_LIMIT). Otherwise no admissible motion reaches the end: find the
         smallest factor lambda > 1 on the acceleration and torque limits under which one
         does, and follow that from now on (UNFOLLOWABLE, with the excess it costs).
         """
+        if self._capacity.deferred and self._capacity.pending is not None:
+            # the set held is the scaled stand-in while the exact one is computed off the
+            # control path: brake at the limit meanwhile (no admissible choice keeps the
+            # state more controllable); the exact set decides next cycles
+            rows = self._rows.at(cycle.q, cycle.v, cycle.a, limits)
+            r_lb, r_ub, _ = rate_interval(rows, cycle.b, self._rows.slack)
+            return Choice(low, FilterStatus.BRAKING_AT_LIMIT, rows, r_lb, r_ub)
         full_next = self._capacity.full_reach(cycle.sigma, cycle.sigma_next, cycle.v_next,
                                               cycle.a_next)
         if cycle.next_b(low) <= full_next:

@@ -35,6 +35,7 @@ from ctc.online.scaling_filter.capacity import BackwardPass, ControllableSet
 from ctc.online.scaling_filter.clipping import RateClipper
 from ctc.online.scaling_filter.config import FilterConfig, FilterOutput, FilterStatus
 from ctc.online.scaling_filter.cycle import Cycle
+from ctc.online.scaling_filter.deferred import CapacityRequest
 from ctc.online.scaling_filter.grid import lookahead_grid
 from ctc.online.scaling_filter.limits import ReferenceLimits
 from ctc.online.scaling_filter.reference import PiecewiseEvaluator, reference_usage
@@ -126,6 +127,19 @@ class AdaptiveScalingFilter:
             self._limits = limits
             self._capacity.new_limits(limits, self.sigma)
 
+    def defer_capacity(self, deferred: bool) -> None:
+        """With ``deferred`` a change of limits or of ``rate_max`` never computes a new
+        controllable set inside :meth:`step`: the set held is scaled into the new limits
+        at once and the exact one waits in :attr:`capacity_request` for someone to compute
+        it off the control path (:mod:`~ctc.online.scaling_filter.deferred`); without, a
+        pending set is computed at the next step."""
+        self._capacity.deferred = bool(deferred)
+
+    @property
+    def capacity_request(self) -> CapacityRequest | None:
+        """The exact controllable set waiting to be computed or taken (None: none)."""
+        return self._capacity.pending
+
     def capacity_b(self, sigma: float) -> float:
         """The largest b = sigma_dot^2 kept controllable at reference time ``sigma``."""
         return self._capacity.capacity_b(sigma)
@@ -157,6 +171,7 @@ class AdaptiveScalingFilter:
     def step(self, acceleration_max_rad_s2: np.ndarray | None = None,
              velocity_max_rad_s: np.ndarray | None = None) -> FilterOutput:
         """One control cycle: adapt theta, choose sigma_ddot, output the setpoint, advance."""
+        self._capacity.take_ready()
         self.set_limits(acceleration_max_rad_s2, velocity_max_rad_s)
         if self.finished:
             return self._finished_output(self._eval.at(self.sigma)[0])

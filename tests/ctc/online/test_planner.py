@@ -114,6 +114,42 @@ def test_limit_drop_retimes_and_keeps_the_new_limit(improved_table1):
     assert np.allclose(setpoints[-1].position_rad, TABLE1.positions_rad[-1], atol=1e-9)
 
 
+def test_limit_drop_computes_no_controllable_set_inside_step(improved_table1, monkeypatch):
+    """With the loop's idle time given to the worker (``work()``), a 30% drop and its retime
+    run the backward pass only outside ``step()``; the limits in use are kept and the
+    retime's record says it was made (its latency is the in-step share only)."""
+    from ctc.online.scaling_filter.capacity import BackwardPass
+
+    online = OnlinePlanner(TABLE2, ImprovedCtcPlanner())
+    online.install(improved_table1, TABLE1.positions_rad[1:])
+    a0 = TABLE2.acceleration_max_rad_s2
+    original = BackwardPass.bounds
+    state = {"in_step": False, "outside": 0}
+
+    def counted(self, *args, **kwargs):
+        assert not state["in_step"], "a controllable set was computed inside step()"
+        state["outside"] += 1
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(BackwardPass, "bounds", counted)
+    setpoints, t = [], 0.0
+    while t < 5.0:
+        state["in_step"] = True
+        setpoint = online.step(t, REST, TABLE1.positions_rad[1:],
+                               a0 * (0.7 if t >= 0.3 else 1.0))
+        state["in_step"] = False
+        online.work()
+        setpoints.append(setpoint)
+        if setpoint.status is OnlineStatus.FINISHED:
+            break
+        t += DT
+    assert setpoints[-1].status is OnlineStatus.FINISHED
+    assert worst_excess(setpoints, TABLE2) <= 1e-9
+    assert state["outside"] >= 2
+    assert [r.method for r in online.replans] == [ReplanMethod.RETIME]
+    assert online.warm_up_s and all(v >= 0.0 for v in online.warm_up_s.values())
+
+
 def test_limits_in_use_ignore_noise_and_take_drops():
     """Estimator noise inside the hysteresis band leaves the limits in use alone; a 30% drop
     is taken in the same cycle; a slow rise goes through the low-pass once past the band."""
