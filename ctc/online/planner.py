@@ -89,8 +89,8 @@ class OnlinePlanner:
     ``planner`` any :class:`Planner` (default: the improved CTC); ``model`` the arm with the
     spec's payload for the filter's torque rows (loaded when the spec limits torque).
     ``replans`` records every replan in order; ``warm_up_s`` the seconds each kernel
-    module took to compile or load when the planner was built (before any step). With :attr:`WorkerMode.THREAD` call
-    :meth:`close` when done (it stops the worker thread).
+    module took to compile or load when the planner was built (before any step). With
+    :attr:`WorkerMode.THREAD` call :meth:`close` when done (it stops the worker threads).
     """
 
     def __init__(self, spec: ConstraintSpec, planner: Planner | None = None,
