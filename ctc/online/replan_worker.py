@@ -33,6 +33,7 @@ from ctc.core.spec import ConstraintSpec
 from ctc.core.trajectory import JointTrajectory
 from ctc.online.config import OnlineConfig, PlanInUse, ReplanTrigger
 from ctc.online.replanning import ReferenceBuilder, waypoint_pass_times
+from ctc.online.scaling_filter.config import FilterConfig
 from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
 from ctc.planners.improved.search import ReferenceSeed
 from ur5e.errors import ToolkitError
@@ -140,6 +141,7 @@ class StageComputer:
         self.config = config
         self.model = model
         self.worker_model = worker_model
+        self._filter_configs: dict[float, FilterConfig] = {}
 
     def private_copy(self, scaling: AdaptiveScalingFilter) -> AdaptiveScalingFilter:
         """A deep copy of ``scaling`` that shares its immutable reference and spec and uses
@@ -222,13 +224,30 @@ class StageComputer:
                 out.acceleration_rad_s2.copy()), float(out.sigma_s)
 
     def new_filter(self, trajectory: JointTrajectory, spec: ConstraintSpec,
-                    rate_max: float) -> AdaptiveScalingFilter:
-        filter_config = self.config.filter if rate_max == self.config.filter.rate_max \
-            else replace(self.config.filter, rate_max=rate_max)
-        scaling = AdaptiveScalingFilter(trajectory, spec, filter_config, model=self.model)
+                   rate_max: float) -> AdaptiveScalingFilter:
+        """The filter that plays a new reference up to ``rate_max`` times faster than
+        planned. When the reference keeps the limits at rate 1 (the critical reference)
+        every rate in [0, 1] is controllable and the filter is complete without a backward
+        pass: the set for faster rates is then left to be computed off the control path
+        (:meth:`AdaptiveScalingFilter.defer_capacity`), the plan is ready at once."""
+        planned = self._filter_config(min(rate_max, 1.0))
+        scaling = AdaptiveScalingFilter(trajectory, spec, planned, model=self.model)
         require_viable_start(scaling, trajectory,
                              "the new reference cannot be followed from the predicted state")
+        if rate_max != planned.rate_max:
+            if scaling.capacity_request is None and scaling.keeps_reference:
+                scaling.defer_capacity(True)  # the faster set: computed beside the loop
+            scaling.retime(rate_max)
         return scaling
+
+    def _filter_config(self, rate_max: float) -> FilterConfig:
+        """The filter's settings with ``rate_max`` (built and validated once per value)."""
+        cached = self._filter_configs.get(rate_max)
+        if cached is None:
+            cached = self.config.filter if rate_max == self.config.filter.rate_max \
+                else replace(self.config.filter, rate_max=rate_max)
+            self._filter_configs[rate_max] = cached
+        return cached
 
 
 def _passed(origin: Origin, sigma_s: float) -> int:

@@ -58,7 +58,11 @@ from verification.simulation.record import (
     garbage_collection_paused,
     gil_switch_interval,
 )
-from verification.simulation.replay import shadow_replan_latency, step_latencies
+from verification.simulation.replay import (
+    exact_set_latency,
+    shadow_replan_latency,
+    step_latencies,
+)
 from verification.simulation.results import (
     SimulationResult,
     SimulationSeries,
@@ -332,7 +336,7 @@ class ClosedLoopSimulation:
             LatencyStats.of(rec.ekf_s, "AccelerationLimitEstimator.observe, every cycle"),
             status_counts(s.filter_status), ekf_figures(s, drop_time_s),
             saturated_cycles(s.torque_Nm), s if cfg.record_series else None, optimised, gaps,
-            responses, dict(run.online.warm_up_s))
+            responses, dict(run.online.warm_up_s), exact_set_latency(self, rec))
 
 
 def _sleep_until(wall_s: float) -> None:

@@ -121,10 +121,13 @@ def shadow_replan_latency(sim: ClosedLoopSimulation, rec: CycleRecord,
                                   "raised and are not counted")
 
 
-def retime_latency(sim: ClosedLoopSimulation, rec: CycleRecord,
-                   picks: np.ndarray) -> LatencyStats:
+def retime_latency(sim: ClosedLoopSimulation, rec: CycleRecord, picks: np.ndarray,
+                   exact: bool = False) -> LatencyStats:
     """Retimes (the limit-change replan) timed at the sampled cycles ``picks`` of the run:
-    each from the reference in force there, with the filter's state of that cycle."""
+    each from the reference in force there, with the filter's state of that cycle, as the
+    loop's filter makes it: the set held scaled into the new limits at once, a complete
+    plan under them from the next setpoint on (what ``step()`` does); with ``exact`` the
+    exact controllable sets computed beside the loop instead (what the worker does)."""
     online_config = sim.online_config
     samples = []
     for k in picks:
@@ -132,16 +135,39 @@ def retime_latency(sim: ClosedLoopSimulation, rec: CycleRecord,
         spec = replace(sim.config.spec, acceleration_max_rad_s2=acc)
         scaling = AdaptiveScalingFilter(reference, spec, online_config.filter,
                                         model=sim.planning_model)
+        scaling.defer_capacity(True)
         scaling.sigma = float(rec.sigma[k])
         scaling.rate = float(rec.rate[k])
         limits = np.array(rec.limits_in_use[k])
         start = time.perf_counter()
         scaling.set_limits(limits * 0.999)
         scaling.retime(online_config.reference_rate_max)
-        samples.append(time.perf_counter() - start)
+        in_step = time.perf_counter() - start
+        request = scaling.capacity_request
+        if exact and request is not None:
+            start = time.perf_counter()
+            request.compute()
+            samples.append(time.perf_counter() - start)
+        elif not exact:
+            samples.append(in_step)
+    if exact:
+        return LatencyStats.of(samples, f"{len(samples)} exact controllable sets (with and "
+                                        "without the margin) after a retime, computed "
+                                        "beside the loop, at commanded states of the run")
     return LatencyStats.of(samples, f"{len(picks)} retimes ({ReplanMethod.RETIME.value}: "
-                                    "new limits + controllable set) at commanded states "
-                                    "of the run")
+                                    "new limits + the set held scaled into them, a "
+                                    "complete plan from the next setpoint; the exact set "
+                                    "follows from the worker) at commanded states of the "
+                                    "run")
 
 
-__all__ = ["retime_latency", "shadow_replan_latency", "step_latencies"]
+def exact_set_latency(sim: ClosedLoopSimulation, rec: CycleRecord) -> LatencyStats | None:
+    """limit-drop: the worker's exact controllable sets after a retime, timed at
+    ``latency_samples`` moving cycles of the run; None in the other scenarios."""
+    if sim.config.scenario is not Scenario.LIMIT_DROP or sim.config.latency_samples == 0:
+        return None
+    picks = _sampled_cycles(rec, sim.config.latency_samples)
+    return None if picks is None else retime_latency(sim, rec, picks, exact=True)
+
+
+__all__ = ["exact_set_latency", "retime_latency", "shadow_replan_latency", "step_latencies"]

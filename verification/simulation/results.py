@@ -117,6 +117,7 @@ class SimulationResult:
     plan_gaps: tuple[dict, ...] = ()
     response_gaps: tuple[dict, ...] = ()
     warm_up_s: dict[str, float] = field(default_factory=dict)
+    exact_set_latency: LatencyStats | None = None
 
     @property
     def successful_replans(self) -> int:
@@ -146,6 +147,8 @@ class SimulationResult:
             "plan_gaps": list(self.plan_gaps),
             "response_gaps": list(self.response_gaps),
             "ekf_latency_s": self.ekf_latency.to_dict(),
+            "exact_set_latency_s": None if self.exact_set_latency is None
+            else self.exact_set_latency.to_dict(),
             "warm_up_s": {"total": sum(self.warm_up_s.values()), **self.warm_up_s},
             "motion_end_s": self.motion_end_s,
             "simulated_s": self.simulated_s,

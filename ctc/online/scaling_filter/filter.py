@@ -136,6 +136,12 @@ class AdaptiveScalingFilter:
         self._capacity.deferred = bool(deferred)
 
     @property
+    def keeps_reference(self) -> bool:
+        """The limits in force are at least what the reference uses at rate 1 (every rate
+        in [0, 1] is then controllable)."""
+        return self._limits.keeps_reference
+
+    @property
     def capacity_request(self) -> CapacityRequest | None:
         """The exact controllable set waiting to be computed or taken (None: none)."""
         return self._capacity.pending

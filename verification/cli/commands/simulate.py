@@ -135,6 +135,9 @@ def _print_summary(result, peers) -> None:
     if result.optimised_replan_latency is not None:
         out.write(f"  planner replan: {result.optimised_replan_latency} (warm-started from "
                   f"the critical reference, beside the loop)\n")
+    if result.exact_set_latency is not None:
+        out.write(f"  exact set:      {result.exact_set_latency} (the retime's exact "
+                  f"controllable set, computed beside the loop)\n")
     out.write(f"  step latency:   {result.step_latency}\n")
     out.write(f"  warm-up:        {1e3 * sum(result.warm_up_s.values()):.1f} ms before the "
               f"loop (compiling or loading the numba kernels; in no latency above)\n")
@@ -157,7 +160,8 @@ def _print_summary(result, peers) -> None:
 
 def _first_answer(result) -> str:
     if result.config.scenario.value == "limit-drop":
-        return "retime of the running reference"
+        return ("retime of the running reference: the set held scaled into the new limits, "
+                "the exact set computed beside the loop")
     return "the first answer: the critical reference, a complete plan to the new target"
 
 
