@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_right
+from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
@@ -48,12 +49,24 @@ BIG_B = 1e8  # b = sigma_dot^2 bound where nothing limits the rate (an end at re
 class BackwardPass:
     """Controllable b bounds on the ``grid`` under given limits, and between its points."""
 
-    def __init__(self, grid: LookaheadGrid, spec: ConstraintSpec) -> None:
-        self.grid = grid
+    def __init__(self, grid: LookaheadGrid | Callable[[], LookaheadGrid],
+                 spec: ConstraintSpec) -> None:
+        # a callable builds the grid when a set is first computed (off the control path
+        # for a deferred set: a reference kept at rate <= 1 needs none)
+        self._grid: LookaheadGrid | None = grid if isinstance(grid, LookaheadGrid) else None
+        self._make_grid = None if isinstance(grid, LookaheadGrid) else grid
         self._spec = spec
         self._derating = np.array(spec.velocity_derating_per_s, dtype=float)
         self._derating_list = self._derating.tolist()
         self.derated = bool(np.any(self._derating > 0.0))
+
+    @property
+    def grid(self) -> LookaheadGrid:
+        """The lookahead grid (built on first use)."""
+        if self._grid is None:
+            assert self._make_grid is not None
+            self._grid = self._make_grid()
+        return self._grid
 
     def bounds(self, sigma: float, acceleration: np.ndarray, velocity: np.ndarray,
                utilisation: float, rate_cap_b: float) -> np.ndarray:
@@ -208,7 +221,10 @@ class ControllableSet:
         self.rate_cap_b = max(config.rate_max, 1.0) ** 2
         self._limits = limits
         self.excess_factor = 1.0
-        self._cap_b: np.ndarray | None = None  # None: capacity 1 (rate_max <= 1, kept)
+        self._cap_b: np.ndarray | None = None  # None: capacity uniform_b everywhere
+        # 1 (rate_max <= 1, limits that keep the reference), or that scaled into lower
+        # limits while their exact set is computed off the control path
+        self._uniform_b = 1.0
         self._cap_acc = limits.acceleration_rad_s2.copy()
         self._cap_for: tuple[np.ndarray, np.ndarray] | None = None
         self._full_b: np.ndarray | None = None
@@ -226,6 +242,7 @@ class ControllableSet:
         limits = self._limits
         if self._rate_max <= 1.0 and limits.keeps_reference:
             self._cap_b, self._cap_for, self.pending = None, None, None
+            self._uniform_b = 1.0
             return
         acc, vel = limits.acceleration_rad_s2, limits.velocity_rad_s
         if self._cap_for is not None:
@@ -249,16 +266,16 @@ class ControllableSet:
         """The set held, scaled into the limits in force now (exactly inside their set),
         and the exact set asked for off the control path."""
         acc, vel = self._limits.acceleration_rad_s2, self._limits.velocity_rad_s
-        if self._cap_b is not None:
-            base, base_acc = self._cap_b, self._cap_acc
-            acc_for, vel_for = held_for if held_for is not None else (acc, vel)
-        else:  # capacity 1: every rate in [0, 1] under the limits that kept the reference
+        if held_for is None:  # the set held is for the limits just before (or these)
             kept = previous if previous is not None else self._limits
-            acc_for, vel_for = kept.acceleration_rad_s2, kept.velocity_rad_s
-            base, base_acc = np.ones(self._pass.grid.s.size), acc_for
-        c = interim_factor(acc_for, vel_for, acc, vel, self._pass.derated)
-        self._cap_b = np.minimum(base * c, self.rate_cap_b)
-        self._cap_acc = np.minimum(base_acc * c, acc * (1.0 - self._margin))
+            held_for = (kept.acceleration_rad_s2, kept.velocity_rad_s)
+        c = interim_factor(held_for[0], held_for[1], acc, vel, self._pass.derated)
+        if self._cap_b is not None:
+            self._cap_b = np.minimum(self._cap_b * c, self.rate_cap_b)
+            self._cap_acc = np.minimum(self._cap_acc * c, acc * (1.0 - self._margin))
+        else:  # a uniform capacity (every rate up to sqrt(uniform_b)): scaled the same
+            self._uniform_b *= c
+            self._cap_acc = np.minimum(held_for[0] * c, acc)
         self._full_b = None
         self.pending = CapacityRequest(self._pass, sigma, acc.copy(), vel.copy(),
                                        1.0 - self._margin, self.rate_cap_b)
@@ -279,6 +296,7 @@ class ControllableSet:
             self._normal = (margin, acc)  # the set to go back to
             return
         self._cap_b, self._cap_acc, self._full_b = margin, acc, full
+        self._uniform_b = 1.0
 
     def new_limits(self, limits: LimitsInForce, sigma: float) -> None:
         """New limits in force: back to lambda = 1, and the set refreshed for them."""
@@ -296,6 +314,10 @@ class ControllableSet:
         self.refresh(sigma)
 
     # -- looking it up ------------------------------------------------------------------------
+    def _uniform(self) -> float:
+        """The uniform capacity (no set computed): 1 while the limits keep the reference."""
+        return max(self._uniform_b, 1.0) if self._lifted() else self._uniform_b
+
     def _lifted(self) -> bool:
         """Every rate in [0, 1] is controllable: the limits keep the reference, lambda = 1."""
         return self._limits.keeps_reference and self.excess_factor == 1.0
@@ -303,14 +325,14 @@ class ControllableSet:
     def capacity_b(self, sigma: float) -> float:
         """The largest b = sigma_dot^2 kept controllable at reference time ``sigma``."""
         if self._cap_b is None:
-            return 1.0
+            return self._uniform()
         K = float(np.interp(sigma, self._pass.grid.s, self._cap_b))
         return max(K, 1.0) if self._lifted() else K
 
     def capacity_many(self, sigma: np.ndarray) -> np.ndarray:
         """:meth:`capacity_b` at reference times ``sigma`` (H,)."""
         if self._cap_b is None:
-            return np.ones_like(sigma)
+            return np.full_like(sigma, self._uniform())
         K = np.interp(sigma, self._pass.grid.s, self._cap_b)
         return np.maximum(K, 1.0) if self._lifted() else K
 
@@ -318,7 +340,7 @@ class ControllableSet:
         """The controllable b at ``sigma`` between grid points (q_ref' = ``v``, q_ref'' =
         ``a``), as the backward pass gives it (:meth:`BackwardPass.reach`)."""
         if self._cap_b is None:
-            return 1.0
+            return self._uniform()
         value = self._pass.reach(self._cap_b, sigma, self._cap_acc, v, a)
         return max(value, 1.0) if self._lifted() else value
 
@@ -327,6 +349,8 @@ class ControllableSet:
         """The controllable b at ``sigma`` under the full limits in force, without the margin
         (the set computed from ``sigma_now`` on the first time it is asked for)."""
         acc = self._limits.acceleration_rad_s2
+        if self._cap_b is None and self.deferred:
+            return self._uniform()  # the full set holds it too
         if self._full_b is None and self.deferred and self._cap_b is not None:
             # the set with the margin lies inside the full one (the exact full set is on
             # its way with the pending request)

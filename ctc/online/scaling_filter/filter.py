@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from functools import partial
 
 import numpy as np
 
@@ -86,8 +87,8 @@ class AdaptiveScalingFilter:
         self.rate = float(initial_rate)
         self.rate_dot = 0.0
         self.finished = False
-        grid = lookahead_grid(self._eval, self.config.lookahead_spacing_s,
-                              self.config.lookahead_refine)
+        grid = partial(lookahead_grid, self._eval, self.config.lookahead_spacing_s,
+                       self.config.lookahead_refine)
         self._capacity = ControllableSet(BackwardPass(grid, spec), self.config, self._limits,
                                          self.sigma)
         self._clipper = RateClipper(self._eval, self._rows, self._capacity, spec)
