@@ -64,6 +64,7 @@ from verification.simulation.replay import (
     step_latencies,
 )
 from verification.simulation.results import (
+    CpuLatency,
     SimulationResult,
     SimulationSeries,
     ekf_figures,
@@ -240,9 +241,10 @@ class ClosedLoopSimulation:
         rec.ekf_s.append(time.perf_counter() - start)
         measured = MeasuredState(y[:N], y[N:])
         limits_arg = estimate if self.plans_with_estimate else None
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.thread_time()
         setpoint = run.online.step(t, measured, self.target_at(t), limits_arg)
         rec.step_s.append(time.perf_counter() - start)
+        rec.step_cpu_s.append(time.thread_time() - cpu)
         run.online.work()  # the worker's share of the cycle, outside step()
         rec.measured.append(measured)
         rec.limits_arg.append(limits_arg)
@@ -312,11 +314,11 @@ class ClosedLoopSimulation:
         violations, details = verify_commanded(s, drop_time_s, self.spec_in_force)
         ee_norm = np.linalg.norm(s.ee_error_mm, axis=1)
         actual = [r.latency_s for r in run.online.replans if r.succeeded]
-        shadow = shadow_replan_latency(self, rec)
+        shadow, shadow_cpu = shadow_replan_latency(self, rec)
         optimised = None
         if cfg.replan_mode is ReplanMode.PLANNER and cfg.scenario is not Scenario.LIMIT_DROP:
-            optimised = shadow_replan_latency(self, rec, PlanInUse.OPTIMISED,
-                                              min(cfg.latency_samples, OPTIMISED_SAMPLES))
+            optimised, _ = shadow_replan_latency(self, rec, PlanInUse.OPTIMISED,
+                                                 min(cfg.latency_samples, OPTIMISED_SAMPLES))
         records = tuple(r.to_dict() for r in run.online.replans)
         gaps = tuple(g.to_dict() for g in plan_gaps(records, cfg.spec, run.finished_at))
         responses = response_gaps(records, cfg.spec, s.time_s, s.q_cmd_rad, s.qd_cmd_rad_s,
@@ -336,7 +338,8 @@ class ClosedLoopSimulation:
             LatencyStats.of(rec.ekf_s, "AccelerationLimitEstimator.observe, every cycle"),
             status_counts(s.filter_status), ekf_figures(s, drop_time_s),
             saturated_cycles(s.torque_Nm), s if cfg.record_series else None, optimised, gaps,
-            responses, dict(run.online.warm_up_s), exact_set_latency(self, rec))
+            responses, dict(run.online.warm_up_s), exact_set_latency(self, rec),
+            CpuLatency(shadow_cpu, steps[2]))
 
 
 def _sleep_until(wall_s: float) -> None:

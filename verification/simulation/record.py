@@ -35,6 +35,7 @@ class CycleRecord:
     online_status: list = field(default_factory=list)
     payload: list = field(default_factory=list)
     step_s: list = field(default_factory=list)
+    step_cpu_s: list = field(default_factory=list)
     ekf_s: list = field(default_factory=list)
     reference_index: list = field(default_factory=list)
     sigma: list = field(default_factory=list)

@@ -89,6 +89,19 @@ class SimulationSeries:
 
 
 @dataclass(frozen=True)
+class CpuLatency:
+    """The same latencies in the timed thread's CPU time (``time.thread_time``): what the
+    work costs without the time the thread waited for a core, so a loaded machine's
+    figures can be read beside the wall times (never instead of them)."""
+
+    replan: LatencyStats
+    step: LatencyStats
+
+    def to_dict(self) -> dict:
+        return {"replan": self.replan.to_dict(), "step": self.step.to_dict()}
+
+
+@dataclass(frozen=True)
 class SimulationResult:
     """The figures of one closed-loop run (see :meth:`to_dict` for the JSON form)."""
 
@@ -118,6 +131,7 @@ class SimulationResult:
     response_gaps: tuple[dict, ...] = ()
     warm_up_s: dict[str, float] = field(default_factory=dict)
     exact_set_latency: LatencyStats | None = None
+    cpu: CpuLatency | None = None
 
     @property
     def successful_replans(self) -> int:
@@ -149,6 +163,7 @@ class SimulationResult:
             "ekf_latency_s": self.ekf_latency.to_dict(),
             "exact_set_latency_s": None if self.exact_set_latency is None
             else self.exact_set_latency.to_dict(),
+            "cpu_latency_s": None if self.cpu is None else self.cpu.to_dict(),
             "warm_up_s": {"total": sum(self.warm_up_s.values()), **self.warm_up_s},
             "motion_end_s": self.motion_end_s,
             "simulated_s": self.simulated_s,

@@ -95,11 +95,11 @@ class ThetaAdaptation:
         """
         from ctc.online.scaling_filter.kernels import adaptation_descent
 
-        theta, first = adaptation_descent(
+        r, w, first = adaptation_descent(
             self.theta, self.config.gradient_steps, self._alpha, self._theta_lo,
             self._theta_hi, float(rate), self._dt, self.horizon_cycles,
             *self._kernel_arguments(horizon, limits))
-        self.theta = theta
+        self.theta = np.array([r, w])
         return float(first)
 
     def objective(self, theta: np.ndarray, rate: float, horizon: Horizon,

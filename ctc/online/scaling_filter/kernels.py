@@ -84,19 +84,21 @@ def adaptation_descent(theta: np.ndarray, steps: int, step_size: np.ndarray,
                        k: np.ndarray, v: np.ndarray, a: np.ndarray, cap: np.ndarray,
                        acceleration: np.ndarray, velocity: np.ndarray,
                        derating: np.ndarray, has_derating: bool, weights: np.ndarray,
-                       rate_max: float, bandwidth: float) -> tuple[np.ndarray, float]:
-    """``steps`` projected gradient steps of Eq. 15 from ``theta``: (new theta, J before)."""
-    out = theta.copy()
+                       rate_max: float, bandwidth: float) -> tuple[float, float, float]:
+    """``steps`` projected gradient steps of Eq. 15 from ``theta``: (new r, new w, J
+    before). Floats only: returning an array would box it through numba's pickler,
+    tens of microseconds of every control cycle."""
+    r, w = theta[0], theta[1]
     first = np.nan
     for m in range(steps):
-        cost, g_r, g_w = adaptation_objective(out[0], out[1], rate, dt, k, v, a, cap,
+        cost, g_r, g_w = adaptation_objective(r, w, rate, dt, k, v, a, cap,
                                               acceleration, velocity, derating,
                                               has_derating, weights, rate_max, bandwidth)
         if m == 0:
             first = cost
-        out[0] = min(max(out[0] - step_size[0] * g_r, lower[0]), upper[0])
-        out[1] = min(max(out[1] - step_size[1] * g_w, lower[1]), upper[1])
-    return out, first
+        r = min(max(r - step_size[0] * g_r, lower[0]), upper[0])
+        w = min(max(w - step_size[1] * g_w, lower[1]), upper[1])
+    return r, w, first
 
 
 def warm_up() -> None:

@@ -19,6 +19,7 @@ def test_cli_writes_the_summary(tmp_path, capsys):
     data = json.loads(out.read_text())
     assert data["scenario"] == "table1" and "series" in data and "peer_latency_s" in data
     assert "warm-up:" in text and data["warm_up_s"]["total"] >= 0.0
+    assert data["cpu_latency_s"]["step"]["count"] == data["step_latency_s"]["count"]
     assert csv.read_text().startswith("t_s,ee_err_x_mm")
 
 

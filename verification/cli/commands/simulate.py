@@ -139,6 +139,9 @@ def _print_summary(result, peers) -> None:
         out.write(f"  exact set:      {result.exact_set_latency} (the retime's exact "
                   f"controllable set, computed beside the loop)\n")
     out.write(f"  step latency:   {result.step_latency}\n")
+    if result.cpu is not None:
+        out.write(f"  CPU time:       replan {result.cpu.replan}; step {result.cpu.step} "
+                  f"(the timed thread's own, without waiting for a core)\n")
     out.write(f"  warm-up:        {1e3 * sum(result.warm_up_s.values()):.1f} ms before the "
               f"loop (compiling or loading the numba kernels; in no latency above)\n")
     for gap in result.plan_gaps:
