@@ -19,7 +19,15 @@ measured state, the target waypoints and the current limit estimate (e.g. the EK
    then (continuous in q, qd and qdd). The first answer is the critical reference
    (:mod:`ctc.online.replanning`), then, in :attr:`ReplanMode.PLANNER`, the configured
    planner's plan warm-started from it; ``step()`` only reads finished plans. A change of
-   the limits alone retimes the current reference by default (:attr:`LimitReplan.RETIME`).
+   the limits alone retimes the current reference by default (:attr:`LimitReplan.RETIME`):
+   inside ``step()`` only the controllable set held is scaled into the new limits (exactly
+   inside their set, :mod:`ctc.online.scaling_filter.deferred`); the exact set is computed
+   beside the loop (:meth:`work` or a worker thread) and taken when ready. Nothing inside
+   ``step()`` runs a backward pass, except the filter's excess path (limits that fell
+   faster than the motion can follow).
+
+The kernels are compiled (or loaded from numba's cache) when the planner is built
+(``warm_up_s``), never inside a step.
 3. **Between replans** the adaptive scaling filter (:mod:`ctc.online.scaling_filter`,
    Fig. 2 / Eq. 15 of the paper) plays the reference at the rate the limits in use allow;
    it never commands a setpoint outside them, and when they drop faster than it can follow
