@@ -35,6 +35,8 @@ from ctc.online.config import OnlineConfig, PlanInUse, ReplanTrigger
 from ctc.online.replanning import ReferenceBuilder, waypoint_pass_times
 from ctc.online.scaling_filter.config import FilterConfig
 from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
+from ctc.online.scaling_filter.limits import ReferenceLimits
+from ctc.online.scaling_filter.reference import reference_usage
 from ctc.planners.improved.search import ReferenceSeed
 from ur5e.errors import ToolkitError
 from ur5e.model import UR5eModel
@@ -230,13 +232,19 @@ class StageComputer:
         every rate in [0, 1] is controllable and the filter is complete without a backward
         pass: the set for faster rates is then left to be computed off the control path
         (:meth:`AdaptiveScalingFilter.defer_capacity`), the plan is ready at once."""
-        planned = self._filter_config(min(rate_max, 1.0))
-        scaling = AdaptiveScalingFilter(trajectory, spec, planned, model=self.model)
+        usage = reference_usage(trajectory, np.array(spec.velocity_derating_per_s,
+                                                     dtype=float))
+        kept = ReferenceLimits(usage[0], usage[1], spec.tolerance).in_force(
+            np.array(spec.acceleration_max_rad_s2, dtype=float),
+            np.array(spec.velocity_max_rad_s, dtype=float)).keeps_reference
+        # kept: built for rate 1 (no set needed), else for rate_max (one backward pass)
+        planned = self._filter_config(min(rate_max, 1.0) if kept else rate_max)
+        scaling = AdaptiveScalingFilter(trajectory, spec, planned, reference_limits=usage,
+                                        model=self.model)
         require_viable_start(scaling, trajectory,
                              "the new reference cannot be followed from the predicted state")
         if rate_max != planned.rate_max:
-            if scaling.capacity_request is None and scaling.keeps_reference:
-                scaling.defer_capacity(True)  # the faster set: computed beside the loop
+            scaling.defer_capacity(True)  # the faster set: computed beside the loop
             scaling.retime(rate_max)
         return scaling
 
