@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum
 
-from ctc.core.validate import Rule, check_fields, check_type, require
+from ctc.core.validate import Rule, check_fields, check_range, check_type, require
 from ctc.online.scaling_filter.config import FilterConfig
 from ctc.planners.base import PlannerKind
 
@@ -81,7 +81,11 @@ class OnlineConfig:
     :attr:`ReplanMode.PLANNER` the planner's plan, warm-started from the critical
     reference and with ``planner_budget_s`` of wall time for its swarm (None: no budget,
     the run is then reproducible whatever the machine's load), follows
-    ``optimised_lead_s`` later. A plan that is not ready by its switch instant is dropped
+    ``optimised_lead_s`` later. The critical reference is timed against
+    ``1 - reference_sample_margin`` of the rated accelerations: its critical scale is
+    sampled, and the margin keeps most references inside the real limits between the
+    samples, so their filter needs no backward pass before the first setpoint (the exact
+    check still decides). A plan that is not ready by its switch instant is dropped
     (the running plan stays) and asked for again with twice the lead, up to
     ``late_retries`` times.
     """
@@ -100,6 +104,7 @@ class OnlineConfig:
     reference_rate_max: float = 2.0
     reference_samples_per_segment: int = 16
     reference_candidates: int = 16
+    reference_sample_margin: float = 0.02
     moving_start_path: frozenset[PlannerKind] = frozenset({PlannerKind.TOPPRA,
                                                           PlannerKind.DRAKE})
     worker: WorkerMode = WorkerMode.SIMULATED
@@ -126,3 +131,4 @@ class OnlineConfig:
                 f"equal to filter.period_s ({self.filter.period_s} s)")
         check_fields(self, Rule.INTEGER_AT_LEAST, "reference_samples_per_segment", minimum=4)
         check_fields(self, Rule.INTEGER_AT_LEAST, "reference_candidates", minimum=2)
+        check_range(self, "reference_sample_margin", 0.0, 0.5, high_open=True)

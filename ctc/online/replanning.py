@@ -179,6 +179,7 @@ class ReferenceBuilder:
         self.planner = planner
         self.config = config
         self._optimiser = _budgeted(planner, config.planner_budget_s)
+        self._sampled: tuple[ConstraintSpec, ConstraintSpec] | None = None
 
     def label_of(self, plan: PlanInUse) -> str:
         """Who makes the plans of a replan stage."""
@@ -211,13 +212,26 @@ class ReferenceBuilder:
         waypoints (N, n) under ``spec``, the filter's rate limit for it and who made it."""
         waypoints = np.vstack([q[None, :], remaining])
         if mode is ReplanMode.REFERENCE:
-            trajectory = critical_reference(waypoints, spec, qd, qdd,
+            trajectory = critical_reference(waypoints, self._sampled_spec(spec), qd, qdd,
                                             self.config.reference_samples_per_segment,
                                             self.config.reference_candidates)
             return trajectory, self.config.reference_rate_max, REFERENCE_LABEL
         problem = self._problem(waypoints, spec, qd, qdd)
         result = self.planner.plan(problem)
         return result.trajectory, self.config.filter.rate_max, self.planner.name
+
+    def _sampled_spec(self, spec: ConstraintSpec) -> ConstraintSpec:
+        """``spec`` with ``1 - reference_sample_margin`` of its rated accelerations (the
+        last one kept: the limits in use change rarely)."""
+        margin = self.config.reference_sample_margin
+        if margin == 0.0:
+            return spec
+        cached = self._sampled
+        if cached is None or cached[0] is not spec:
+            cached = (spec, replace(spec, acceleration_max_rad_s2=np.asarray(
+                spec.acceleration_max_rad_s2, dtype=float) * (1.0 - margin)))
+            self._sampled = cached
+        return cached[1]
 
     def _problem(self, waypoints: np.ndarray, spec: ConstraintSpec, qd: np.ndarray,
                  qdd: np.ndarray) -> PlanningProblem:

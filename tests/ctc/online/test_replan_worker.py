@@ -182,3 +182,38 @@ def test_late_plan_is_dropped_and_the_first_answer_kept(offline):
     q = np.array([s.position_rad for s in setpoints])
     qd = np.array([s.velocity_rad_s for s in setpoints])
     assert np.max(np.abs(np.diff(q, axis=0) - DT * qd[:-1])) <= DT * DT * 10.0
+
+
+def test_first_answer_kept_at_rate_one_needs_no_backward_pass(offline, monkeypatch):
+    """A critical reference that keeps its limits at rate 1 gets its filter without a
+    backward pass (its faster set waits for the worker, and then equals the set the filter
+    computes at once without deferral); one the limits do not keep gets its set at once."""
+    from ctc.online.replanning import critical_reference
+    from ctc.online.scaling_filter.capacity import BackwardPass
+    from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
+
+    online = online_planner(offline, ReplanMode.REFERENCE)
+    computer = online._executor.computer
+    kept = critical_reference(TABLE1.positions_rad, replace(
+        KINEMATIC, acceleration_max_rad_s2=0.98 * KINEMATIC.acceleration_max_rad_s2),
+        np.zeros(6), np.zeros(6))
+    calls = {"n": 0}
+    original = BackwardPass.bounds
+
+    def counted(self, *args, **kwargs):
+        calls["n"] += 1
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(BackwardPass, "bounds", counted)
+    scaling = computer.new_filter(kept, KINEMATIC, 2.0)
+    assert calls["n"] == 0 and scaling.capacity_request is not None
+    scaling.capacity_request.compute()
+    deferred_b = scaling.capacity_request.result[0]
+    direct = AdaptiveScalingFilter(kept, KINEMATIC, replace(online.config.filter,
+                                                            rate_max=2.0))
+    assert np.allclose(deferred_b, direct._capacity._cap_b, rtol=0.0, atol=1e-12)
+    calls["n"] = 0
+    tight = replace(KINEMATIC, acceleration_max_rad_s2=0.9 * KINEMATIC.acceleration_max_rad_s2)
+    scaling = computer.new_filter(kept, tight, 2.0)
+    assert calls["n"] == 1 and scaling.capacity_request is None
+    online.close()
