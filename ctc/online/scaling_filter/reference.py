@@ -44,7 +44,18 @@ class PiecewiseEvaluator:
         return out[:n], out[n:2 * n], out[2 * n:]
 
     def many(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """q, q', q'' (each (K, n)) at instants t (K,) (clamped to the domain)."""
+        """q, q', q'' (each (K, n)) at instants t (K,) (clamped to the domain), compiled
+        (:func:`ctc.core.kernels.evaluate_kernel`: Horner on the stacked coefficients, no
+        (K, K1, 3n) gather); equal to :meth:`many_reference` to rounding."""
+        from ctc.core.kernels import evaluate_kernel
+
+        t = np.minimum(np.maximum(np.asarray(t, dtype=float), self.start_s), self.end_s)
+        out = evaluate_kernel(self.breaks, self._c, np.ascontiguousarray(t), 0)
+        n = self._n
+        return out[:, :n], out[:, n:2 * n], out[:, 2 * n:]
+
+    def many_reference(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`many` in numpy (power basis and one product; the tested reference)."""
         t = np.minimum(np.maximum(t, self.start_s), self.end_s)
         idx = np.searchsorted(self.breaks, t, side="right") - 1
         idx = np.minimum(np.maximum(idx, 0), self._last)

@@ -94,3 +94,14 @@ def test_a_filter_not_deferred_computes_its_set_at_once(improved_table1):
         scaling.step()
     scaling.step(TABLE2.acceleration_max_rad_s2 * 0.7)
     assert scaling.capacity_request is None
+
+
+def test_compiled_evaluation_equals_the_numpy_reference(improved_table1):
+    """PiecewiseEvaluator.many (compiled Horner) equals its numpy power-basis reference at
+    seeded random instants, the breaks and points outside the domain (clamped)."""
+    evaluator = PiecewiseEvaluator(improved_table1)
+    rng = np.random.default_rng(5)
+    end = improved_table1.duration_s
+    t = np.concatenate([rng.uniform(-0.1, end + 0.1, 500), improved_table1.breaks_s])
+    for got, want in zip(evaluator.many(t), evaluator.many_reference(t)):
+        assert np.allclose(got, want, rtol=1e-12, atol=1e-12)
