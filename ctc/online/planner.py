@@ -19,7 +19,15 @@ measured state, the target waypoints and the current limit estimate (e.g. the EK
    then (continuous in q, qd and qdd). The first answer is the critical reference
    (:mod:`ctc.online.replanning`), then, in :attr:`ReplanMode.PLANNER`, the configured
    planner's plan warm-started from it; ``step()`` only reads finished plans. A change of
-   the limits alone retimes the current reference by default (:attr:`LimitReplan.RETIME`).
+   the limits alone retimes the current reference by default (:attr:`LimitReplan.RETIME`):
+   inside ``step()`` only the controllable set held is scaled into the new limits (exactly
+   inside their set, :mod:`ctc.online.scaling_filter.deferred`); the exact set is computed
+   beside the loop (:meth:`work` or a worker thread) and taken when ready. Nothing inside
+   ``step()`` runs a backward pass, except the filter's excess path (limits that fell
+   faster than the motion can follow).
+
+The kernels are compiled (or loaded from numba's cache) when the planner is built
+(``warm_up_s``), never inside a step.
 3. **Between replans** the adaptive scaling filter (:mod:`ctc.online.scaling_filter`,
    Fig. 2 / Eq. 15 of the paper) plays the reference at the rate the limits in use allow;
    it never commands a setpoint outside them, and when they drop faster than it can follow
@@ -35,6 +43,7 @@ from __future__ import annotations
 
 import math
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 
 import numpy as np
@@ -67,9 +76,11 @@ from ctc.online.replan_worker import (
 )
 from ctc.online.replanning import ReferenceBuilder, waypoint_pass_times
 from ctc.online.scaling_filter.config import FilterStatus
+from ctc.online.scaling_filter.deferred import CapacityRequest
 from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
 from ctc.planners.base import Planner
 from ctc.planners.improved.search import ReferenceSeed
+from ctc.warmup import warm_up
 from ur5e.errors import ToolkitError
 from ur5e.model import UR5eModel, load_model
 
@@ -85,14 +96,18 @@ class OnlinePlanner:
     ``spec`` is the base spec (its rated accelerations are replaced by the limits in use);
     ``planner`` any :class:`Planner` (default: the improved CTC); ``model`` the arm with the
     spec's payload for the filter's torque rows (loaded when the spec limits torque).
-    ``replans`` records every replan in order. With :attr:`WorkerMode.THREAD` call
-    :meth:`close` when done (it stops the worker thread).
+    ``replans`` records every replan in order; ``warm_up_s`` the seconds each kernel
+    module took to compile or load when the planner was built (before any step). With
+    :attr:`WorkerMode.THREAD` call :meth:`close` when done (it stops the worker threads).
     """
 
     def __init__(self, spec: ConstraintSpec, planner: Planner | None = None,
                  config: OnlineConfig | None = None, model: UR5eModel | None = None) -> None:
         self.config = config or OnlineConfig()
         self.spec = spec
+        # compile (or load from numba's cache) every kernel now, before the loop's first
+        # step: seconds per kernel module, never part of a step or replan latency
+        self.warm_up_s = warm_up()
         if planner is None:
             from ctc.planners.improved.planner import ImprovedCtcPlanner
 
@@ -109,6 +124,12 @@ class OnlinePlanner:
         computer = StageComputer(self._builder, self.config, model, worker_model)
         self._executor: Executor = ThreadExecutor(computer) if threaded \
             else SimulatedExecutor(computer)
+        # the running filter's new controllable sets: a thread of their own (a replan on
+        # the replan thread may take tens of ms), or the loop's idle time
+        self._capacity_pool = ThreadPoolExecutor(max_workers=1,
+                                                 thread_name_prefix="ctc-capacity") \
+            if threaded else None
+        self._handed: CapacityRequest | None = None
         self._filter: AdaptiveScalingFilter | None = None
         self._ref_acc = self.limits_in_use.acceleration_rad_s2.copy()
         self._target: np.ndarray | None = None
@@ -162,6 +183,8 @@ class OnlinePlanner:
 
     def _use(self, scaling: AdaptiveScalingFilter, waypoints: np.ndarray, pass_s: np.ndarray,
              plan: PlanInUse) -> None:
+        # a new controllable set (new limits, a retime) is computed off the control path
+        scaling.defer_capacity(True)
         self._filter = scaling
         self._plan_target = waypoints
         self._ref_acc = self.limits_in_use.acceleration_rad_s2.copy()
@@ -196,11 +219,25 @@ class OnlinePlanner:
             again, wanted, plans = self._resubmit
             self._request(t_s, again, wanted, acc, plans)
         self._resubmit = None
+        self._hand_capacity()
         return setpoint
+
+    def _hand_capacity(self) -> None:
+        """Give the running filter's pending controllable set to the worker (a thread
+        starts on it now; the simulated worker computes it in :meth:`work`)."""
+        request = None if self._filter is None else self._filter.capacity_request
+        if request is None or request is self._handed or request.ready:
+            return
+        self._handed = request
+        if self._capacity_pool is not None:
+            self._capacity_pool.submit(request.compute)
 
     def work(self) -> None:
         """Let the worker compute (:attr:`WorkerMode.SIMULATED`: the loop's idle time
         between cycles, outside ``step()``; a thread works on its own)."""
+        if self._capacity_pool is None and self._handed is not None:
+            self._handed.compute()
+            self._handed = None
         self._executor.work()
 
     def wait_for_worker(self, timeout_s: float = 30.0) -> None:
@@ -216,6 +253,8 @@ class OnlinePlanner:
         if self._job is not None:
             self._job.cancelled.set()
         self._executor.close()
+        if self._capacity_pool is not None:
+            self._capacity_pool.shutdown(wait=True, cancel_futures=True)
 
     def _trigger(self, t_s: float, target: np.ndarray) -> ReplanTrigger | None:
         if self._retry_after_s is not None and t_s < self._retry_after_s - 1e-12:

@@ -33,7 +33,10 @@ from ctc.core.spec import ConstraintSpec
 from ctc.core.trajectory import JointTrajectory
 from ctc.online.config import OnlineConfig, PlanInUse, ReplanTrigger
 from ctc.online.replanning import ReferenceBuilder, waypoint_pass_times
+from ctc.online.scaling_filter.config import FilterConfig
 from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
+from ctc.online.scaling_filter.limits import ReferenceLimits
+from ctc.online.scaling_filter.reference import reference_usage
 from ctc.planners.improved.search import ReferenceSeed
 from ur5e.errors import ToolkitError
 from ur5e.model import UR5eModel
@@ -140,6 +143,7 @@ class StageComputer:
         self.config = config
         self.model = model
         self.worker_model = worker_model
+        self._filter_configs: dict[float, FilterConfig] = {}
 
     def private_copy(self, scaling: AdaptiveScalingFilter) -> AdaptiveScalingFilter:
         """A deep copy of ``scaling`` that shares its immutable reference and spec and uses
@@ -148,7 +152,9 @@ class StageComputer:
                                    id(scaling.spec): scaling.spec}
         if scaling.model is not None:
             memo[id(scaling.model)] = self.worker_model
-        return copy.deepcopy(scaling, memo)
+        duplicate = copy.deepcopy(scaling, memo)
+        duplicate.defer_capacity(False)  # the worker computes its sets where it runs
+        return duplicate
 
     def frozen(self, origin: Origin) -> Origin:
         """The origin with a private copy of a live running filter."""
@@ -220,13 +226,36 @@ class StageComputer:
                 out.acceleration_rad_s2.copy()), float(out.sigma_s)
 
     def new_filter(self, trajectory: JointTrajectory, spec: ConstraintSpec,
-                    rate_max: float) -> AdaptiveScalingFilter:
-        filter_config = self.config.filter if rate_max == self.config.filter.rate_max \
-            else replace(self.config.filter, rate_max=rate_max)
-        scaling = AdaptiveScalingFilter(trajectory, spec, filter_config, model=self.model)
+                   rate_max: float) -> AdaptiveScalingFilter:
+        """The filter that plays a new reference up to ``rate_max`` times faster than
+        planned. When the reference keeps the limits at rate 1 (the critical reference)
+        every rate in [0, 1] is controllable and the filter is complete without a backward
+        pass: the set for faster rates is then left to be computed off the control path
+        (:meth:`AdaptiveScalingFilter.defer_capacity`), the plan is ready at once."""
+        usage = reference_usage(trajectory, np.array(spec.velocity_derating_per_s,
+                                                     dtype=float))
+        kept = ReferenceLimits(usage[0], usage[1], spec.tolerance).in_force(
+            np.array(spec.acceleration_max_rad_s2, dtype=float),
+            np.array(spec.velocity_max_rad_s, dtype=float)).keeps_reference
+        # kept: built for rate 1 (no set needed), else for rate_max (one backward pass)
+        planned = self._filter_config(min(rate_max, 1.0) if kept else rate_max)
+        scaling = AdaptiveScalingFilter(trajectory, spec, planned, reference_limits=usage,
+                                        model=self.model)
         require_viable_start(scaling, trajectory,
                              "the new reference cannot be followed from the predicted state")
+        if rate_max != planned.rate_max:
+            scaling.defer_capacity(True)  # the faster set: computed beside the loop
+            scaling.retime(rate_max)
         return scaling
+
+    def _filter_config(self, rate_max: float) -> FilterConfig:
+        """The filter's settings with ``rate_max`` (built and validated once per value)."""
+        cached = self._filter_configs.get(rate_max)
+        if cached is None:
+            cached = self.config.filter if rate_max == self.config.filter.rate_max \
+                else replace(self.config.filter, rate_max=rate_max)
+            self._filter_configs[rate_max] = cached
+        return cached
 
 
 def _passed(origin: Origin, sigma_s: float) -> int:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -89,6 +89,19 @@ class SimulationSeries:
 
 
 @dataclass(frozen=True)
+class CpuLatency:
+    """The same latencies in the timed thread's CPU time (``time.thread_time``): what the
+    work costs without the time the thread waited for a core, so a loaded machine's
+    figures can be read beside the wall times (never instead of them)."""
+
+    replan: LatencyStats
+    step: LatencyStats
+
+    def to_dict(self) -> dict:
+        return {"replan": self.replan.to_dict(), "step": self.step.to_dict()}
+
+
+@dataclass(frozen=True)
 class SimulationResult:
     """The figures of one closed-loop run (see :meth:`to_dict` for the JSON form)."""
 
@@ -116,6 +129,9 @@ class SimulationResult:
     optimised_replan_latency: LatencyStats | None = None
     plan_gaps: tuple[dict, ...] = ()
     response_gaps: tuple[dict, ...] = ()
+    warm_up_s: dict[str, float] = field(default_factory=dict)
+    exact_set_latency: LatencyStats | None = None
+    cpu: CpuLatency | None = None
 
     @property
     def successful_replans(self) -> int:
@@ -145,6 +161,10 @@ class SimulationResult:
             "plan_gaps": list(self.plan_gaps),
             "response_gaps": list(self.response_gaps),
             "ekf_latency_s": self.ekf_latency.to_dict(),
+            "exact_set_latency_s": None if self.exact_set_latency is None
+            else self.exact_set_latency.to_dict(),
+            "cpu_latency_s": None if self.cpu is None else self.cpu.to_dict(),
+            "warm_up_s": {"total": sum(self.warm_up_s.values()), **self.warm_up_s},
             "motion_end_s": self.motion_end_s,
             "simulated_s": self.simulated_s,
             "cycles": self.cycles,

@@ -135,7 +135,15 @@ def _print_summary(result, peers) -> None:
     if result.optimised_replan_latency is not None:
         out.write(f"  planner replan: {result.optimised_replan_latency} (warm-started from "
                   f"the critical reference, beside the loop)\n")
+    if result.exact_set_latency is not None:
+        out.write(f"  exact set:      {result.exact_set_latency} (the retime's exact "
+                  f"controllable set, computed beside the loop)\n")
     out.write(f"  step latency:   {result.step_latency}\n")
+    if result.cpu is not None:
+        out.write(f"  CPU time:       replan {result.cpu.replan}; step {result.cpu.step} "
+                  f"(the timed thread's own, without waiting for a core)\n")
+    out.write(f"  warm-up:        {1e3 * sum(result.warm_up_s.values()):.1f} ms before the "
+              f"loop (compiling or loading the numba kernels; in no latency above)\n")
     for gap in result.plan_gaps:
         out.write(f"  plan in use at {gap['time_s']:.3f} s ({gap['plan_in_use']}): "
                   f"{_gap(gap)}\n")
@@ -155,7 +163,8 @@ def _print_summary(result, peers) -> None:
 
 def _first_answer(result) -> str:
     if result.config.scenario.value == "limit-drop":
-        return "retime of the running reference"
+        return ("retime of the running reference: the set held scaled into the new limits, "
+                "the exact set computed beside the loop")
     return "the first answer: the critical reference, a complete plan to the new target"
 
 
@@ -168,7 +177,21 @@ def _gap(gap: dict) -> str:
         parts.append(f"reference {gap['duration_s']:.4f} s, {100 * gap['gap_rel']:+.2f}%")
     if gap["played_gap_rel"] is not None:
         parts.append(f"played {gap['played_s']:.4f} s, {100 * gap['played_gap_rel']:+.2f}%")
+    if not parts:
+        parts.append(f"n/a ({_no_figure_reason(gap)})")
     return "; ".join(parts) + f" against the offline improved {gap['offline_improved_s']:.4f} s"
+
+
+def _no_figure_reason(gap: dict) -> str:
+    """Why a plan in use has neither a reference nor a played duration to compare."""
+    if gap["duration_s"] is None:
+        what = "a retime keeps the running reference, so it has no duration of its own" \
+            if gap["plan_in_use"] == "retimed" else "the plan records no duration"
+    else:
+        what = "no reference duration"
+    played = "it is not the run's last plan, so no played time" \
+        if gap["played_s"] is None else "its played time does not compare"
+    return f"{what}; {played}"
 
 
 def _response(response: dict) -> str:
