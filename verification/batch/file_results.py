@@ -63,16 +63,23 @@ def error_outcome(index: int, path: str, status: FileStatus, error: str) -> File
 def outcome_of_reports(index: int, path: str, source: dict, parts: Sequence[TrajectoryPart],
                        reports: Sequence[VerificationReport]) -> FileOutcome:
     """A verified file: PASS or FAIL, its line, JSON entry and testsuite."""
-    passed = all(r.passed for r in reports)
-    status = FileStatus.PASS if passed else FileStatus.FAIL
-    entries = [{"label": p.label, "details": dict(p.details), "notes": list(p.notes),
-                **r.to_dict()} for p, r in zip(parts, reports)]
-    document = ({**source, **entries[0]} if len(entries) == 1 else
-                {**source, "passed": passed, "messages": entries})
+    status = FileStatus.PASS if all(r.passed for r in reports) else FileStatus.FAIL
     labels = [p.label for p in parts]
     return FileOutcome(index, path, status, _line(path, source["format"], status, reports),
-                       cast(dict, to_jsonable({"status": status.value, **document})),
+                       cast(dict, to_jsonable({"status": status.value,
+                                               **file_document(source, parts, reports)})),
                        _file_suite(path, reports, labels))
+
+
+def file_document(source: dict, parts: Sequence[TrajectoryPart],
+                  reports: Sequence[VerificationReport]) -> dict:
+    """A verified file as ``ctc verify FILE --json`` writes it: what was read and its one
+    report, or (several trajectories) the verdict over all and one entry per message."""
+    entries = [{"label": p.label, "details": dict(p.details), "notes": list(p.notes),
+                **r.to_dict()} for p, r in zip(parts, reports)]
+    if len(entries) == 1:
+        return {**source, **entries[0]}
+    return {**source, "passed": all(r.passed for r in reports), "messages": entries}
 
 
 def _line(path: str, file_format: object, status: FileStatus,

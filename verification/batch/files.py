@@ -26,9 +26,9 @@ from verification.batch.file_results import (
 )
 from verification.errors import VerificationError
 from verification.inputs.exchange import exchange_suffixes, recognised_by_path
-from verification.inputs.parts import ReadOptions
-from verification.inputs.readers import RtdeSignal, TrajectoryFormat, detect_format, load_parts
-from verification.suite import verify
+from verification.inputs.parts import ReadOptions, TrajectoryPart
+from verification.inputs.readers import RtdeSignal, TrajectoryFormat, open_input
+from verification.suite import VerificationReport, verify
 
 # The readers' own formats: exact JSON, and CSV samples or UR RTDE logs (told by header).
 READER_SUFFIXES = (".json", ".csv")
@@ -101,8 +101,19 @@ class FileCheck:
                              f"worker lost: {reason}")
 
 
+@dataclass(frozen=True, eq=False)
+class VerifiedFile:
+    """One file read and verified: ``source`` what was read (file, format, and the RTDE
+    signal or the bag topic), each trajectory ``parts[k]`` and its ``reports[k]``."""
+
+    source: dict[str, object]
+    parts: tuple[TrajectoryPart, ...]
+    reports: tuple[VerificationReport, ...]
+
+
 class FileChecker:
-    """A worker's spec and waypoints, loaded once, and the check of one file."""
+    """A worker's spec, waypoints and robot model, loaded once, and the check of one file:
+    the one implementation behind ``ctc verify FILE`` and ``ctc verify PATH... --jobs N``."""
 
     def __init__(self, check: FileCheck) -> None:
         self.check = check
@@ -110,35 +121,69 @@ class FileChecker:
             tolerance_rel=check.tolerance_rel)
         self.waypoints: Waypoints | None = (load_waypoints(check.waypoints)
                                             if check.waypoints else None)
+        self._model: object | None = None
+
+    def _robot_model(self) -> object | None:
+        """The UR5e with the spec's payload when the spec limits torque (built on first use,
+        then reused: building a plant costs tens of ms per file)."""
+        if self.spec.torque_max_Nm is None:
+            return None
+        if self._model is None:
+            from ur5e.model import load_model
+
+            self._model = load_model(self.spec.payload_kg)
+        return self._model
 
     def run(self, item: FileItem) -> FileOutcome:
         """The file's outcome; an unreadable file's or a crash's error, never a raise."""
         try:
-            return self._verify(item)
+            verified = self.verify_file(item.path)
         except ToolkitError as exc:
             return error_outcome(item.index, item.path, FileStatus.UNREADABLE, str(exc))
         except Exception as exc:  # one file's crash must not stop the batch
             return error_outcome(item.index, item.path, FileStatus.CRASHED,
                                  f"{type(exc).__name__}: {exc}")
+        return outcome_of_reports(item.index, item.path, verified.source, verified.parts,
+                                  verified.reports)
 
-    def _verify(self, item: FileItem) -> FileOutcome:
-        requested = TrajectoryFormat(self.check.file_format)
-        fmt = detect_format(item.path) if requested is TrajectoryFormat.AUTO else requested
+    def verify_file(self, path: str, *, strict_options: bool = False) -> VerifiedFile:
+        """Read ``path`` once (``-``, pipes and FIFOs too) and verify every trajectory in it.
+
+        ``strict_options``: ``signal`` on a file that is not an RTDE log, or ``topic`` on
+        one that is not a bag, is an error (one file named by the user); otherwise they
+        apply to the files they fit (a batch of mixed files).
+        """
+        opened = open_input(path, TrajectoryFormat(self.check.file_format))
+        fmt = opened.format
+        if strict_options:
+            _require_option_fits(self.check.signal, "--signal", "RTDE logs",
+                                 fmt is TrajectoryFormat.RTDE, fmt, path)
+            _require_option_fits(self.check.topic, "--topic", "ROS bags",
+                                 fmt is TrajectoryFormat.ROSBAG, fmt, path)
         signal = RtdeSignal(self.check.signal or RtdeSignal.TARGET.value)
         topic = self.check.topic if fmt is TrajectoryFormat.ROSBAG else None
-        parts = load_parts(item.path, fmt, signal,
-                           ReadOptions(topic=topic, joint_order=self.spec.joint_names))
-        reports = []
-        for part in parts:
-            try:
-                reports.append(verify(part.trajectory, self.spec, waypoints=self.waypoints,
-                                      require_rest=self.check.require_rest))
-            except VerificationError as exc:  # say which file (and message) does not fit
-                where = f"{part.label}: " if part.label else ""
-                raise InputFileError(f"{where}{exc}", path=item.path) from exc
-        source: dict[str, object] = {"file": item.path, "format": fmt.value}
+        parts = opened.parts(signal, ReadOptions(topic=topic,
+                                                 joint_order=self.spec.joint_names))
+        del opened  # its text is as large as the file: free it before the checks run
+        reports = tuple(self._verify_part(part, path) for part in parts)
+        source: dict[str, object] = {"file": path, "format": fmt.value}
         if fmt is TrajectoryFormat.RTDE:
             source["signal"] = signal.value
         if parts[0].details.get("topic") is not None:
             source["topic"] = parts[0].details["topic"]
-        return outcome_of_reports(item.index, item.path, source, parts, reports)
+        return VerifiedFile(source, tuple(parts), reports)
+
+    def _verify_part(self, part: TrajectoryPart, path: str) -> VerificationReport:
+        try:
+            return verify(part.trajectory, self.spec, waypoints=self.waypoints,
+                          require_rest=self.check.require_rest, model=self._robot_model())
+        except VerificationError as exc:  # say which file (and message) does not fit
+            where = f"{part.label}: " if part.label else ""
+            raise InputFileError(f"{where}{exc}", path=path) from exc
+
+
+def _require_option_fits(value: str | None, flag: str, kind: str, fits: bool,
+                         fmt: TrajectoryFormat, path: str) -> None:
+    if value is not None and not fits:
+        raise InputFileError(f"{flag} applies to {kind} only; this file is read as "
+                             f"{fmt.value}", path=path)

@@ -193,14 +193,55 @@ def _split_commas(line: str) -> list[str]:
     return rows[0] if rows else []
 
 
-def _rtde_rows(text: str) -> tuple[list[str], list[tuple[int, list[str]]]]:
-    """Header tokens and (row number, cells) of every non-blank data row."""
-    lines = text.splitlines()
-    numbered = [(i + 1, line) for i, line in enumerate(lines) if line.strip()]
+def _rtde_lines(text: str) -> tuple[list[str], bool, list[tuple[int, str]]]:
+    """Header tokens, whether cells are separated by commas (else by whitespace), and
+    (row number, line) of every non-blank data row (the header is row 1)."""
+    numbered = [(i + 1, line) for i, line in enumerate(text.splitlines()) if line.strip()]
     header_line = numbered[0][1]
-    split = _split_commas if "," in header_line else str.split
-    header = [h.strip() for h in split(header_line)]
-    return header, [(row, [c.strip() for c in split(line)]) for row, line in numbered[1:]]
+    comma = "," in header_line
+    split = _split_commas if comma else str.split
+    return [h.strip() for h in split(header_line)], comma, numbered[1:]
+
+
+# Characters on which str.split or the csv module cut a line otherwise than numpy's parser
+# (other whitespace and line breaks, quotes): a log holding any takes the careful path.
+_IRREGULAR_CHARACTERS = ("\t", "\r", "\x0b", "\x0c", "\x1c", "\x1d", "\x1e", "\x1f", '"')
+
+
+def _plain_table(lines: list[str], comma: bool, width: int, used: list[int]) -> np.ndarray | None:
+    """The used columns by numpy's C parser when every line is ``width`` plain cells
+    (one comma or one space between two) of finite numbers; None otherwise (the careful
+    path then names the first bad row or cell). Only the used columns are converted."""
+    body = "\n".join(lines)
+    if not body.isascii() or any(c in body for c in _IRREGULAR_CHARACTERS):
+        return None
+    separator = "," if comma else " "
+    if not comma and ("  " in body or " \n" in body or "\n " in body
+                      or body.startswith(" ") or body.endswith(" ")):
+        return None
+    if any(line.count(separator) != width - 1 for line in lines):
+        return None
+    try:
+        table = np.loadtxt(lines, dtype=float, delimiter="," if comma else None,
+                           comments=None, usecols=used, ndmin=2)
+    except ValueError:
+        return None
+    if table.shape != (len(lines), len(used)) or not np.all(np.isfinite(table)):
+        return None
+    return table
+
+
+def _careful_table(lines: list[tuple[int, str]], comma: bool, header: list[str],
+                   used: list[int], path: str) -> np.ndarray:
+    """The used columns, every row split in Python: a ragged row or a bad cell is an
+    :class:`InputFileError` naming its file row (and column)."""
+    split = _split_commas if comma else str.split
+    rows = [(row, [c.strip() for c in split(line)]) for row, line in lines]
+    for row, cells in rows:
+        if len(cells) != len(header):
+            raise InputFileError(f"expected {len(header)} values, got {len(cells)}", path=path,
+                                 row=row)
+    return _numeric_table(rows, header, used, path)
 
 
 @overload
@@ -240,7 +281,7 @@ def rtde_from_text(text: str, source: str, signal: RtdeSignal = RtdeSignal.TARGE
                    ) -> TrajectorySamples:
     """:func:`read_rtde_csv` on text already read (``source`` names it in errors)."""
     p = source
-    header, rows = _rtde_rows(text)
+    header, comma, lines = _rtde_lines(text)
     if RTDE_TIME_COLUMN not in header:
         raise InputFileError(f"no {RTDE_TIME_COLUMN!r} column (an RTDE log records it as "
                              f"the field 'timestamp')", path=p, row=1)
@@ -252,16 +293,14 @@ def rtde_from_text(text: str, source: str, signal: RtdeSignal = RtdeSignal.TARGE
     qd_cols = _vector_columns(header, f"{prefix}_qd", p, required=False)
     qdd_cols = (_vector_columns(header, f"{prefix}_qdd", p, required=False)
                 if signal is RtdeSignal.TARGET else None)
-    if len(rows) < 2:
-        raise InputFileError(f"need at least two data rows, got {len(rows)}", path=p)
-    for row, cells in rows:
-        if len(cells) != len(header):
-            raise InputFileError(f"expected {len(header)} values, got {len(cells)}", path=p,
-                                 row=row)
+    if len(lines) < 2:
+        raise InputFileError(f"need at least two data rows, got {len(lines)}", path=p)
     used = [header.index(RTDE_TIME_COLUMN), *q_cols, *(qd_cols or []), *(qdd_cols or [])]
-    table = _numeric_table(rows, header, used, p)
+    table = _plain_table([line for _, line in lines], comma, len(header), used)
+    if table is None:
+        table = _careful_table(lines, comma, header, used, p)
     t = table[:, 0]
-    _check_time(t, rows, p)
+    _check_time(t, lines, p)
     n = RTDE_JOINTS
     qd = table[:, 1 + n:1 + 2 * n] if qd_cols else None
     start = 1 + (2 if qd_cols else 1) * n
@@ -290,7 +329,7 @@ def _numeric_table(rows: list[tuple[int, list[str]]], header: list[str], used: l
                       for (row, _), values in zip(rows, cells)])
 
 
-def _check_time(t: np.ndarray, rows: list[tuple[int, list[str]]], path: str) -> None:
+def _check_time(t: np.ndarray, rows: list[tuple[int, str]], path: str) -> None:
     """Time stamps increase strictly; the error names the file row (blank lines skipped)."""
     steps = np.diff(t)
     if np.all(steps > 0.0):

@@ -12,19 +12,18 @@ import sys
 import xml.etree.ElementTree as ET
 
 from verification.batch.file_results import FileOutcome, FileStatus
+from verification.batch.files import FileCheck
 
 
 def run_many(args: argparse.Namespace) -> int:
     from ctc.core.files import write_text_atomic
     from verification.batch.engine import EngineKind, make_engine
-    from verification.batch.files import FileCheck, FileItem, collect_files
+    from verification.batch.files import FileItem, collect_files
     from verification.cli.commands._common import require_output_directory
 
     require_output_directory(args.json)
     require_output_directory(args.junit)
-    check = FileCheck(spec=args.spec, tolerance_rel=args.tolerance_rel,
-                      file_format=args.file_format, signal=args.signal, topic=args.topic,
-                      waypoints=args.waypoints, require_rest=args.require_rest)
+    check = file_check_of(args)
     check.build()  # a bad spec or waypoints file is refused before any worker starts
     items = [FileItem(i, p) for i, p in enumerate(collect_files(list(args.paths)))]
     with make_engine(EngineKind.LOCAL, min(args.jobs, len(items))) as engine:
@@ -41,6 +40,13 @@ def run_many(args: argparse.Namespace) -> int:
     if summary["errors"]:
         return 2
     return 1 if summary["fail"] else 0
+
+
+def file_check_of(args: argparse.Namespace) -> FileCheck:
+    """How ``ctc verify``'s options read and check every file."""
+    return FileCheck(spec=args.spec, tolerance_rel=args.tolerance_rel,
+                     file_format=args.file_format, signal=args.signal, topic=args.topic,
+                     waypoints=args.waypoints, require_rest=args.require_rest)
 
 
 def summarise(outcomes: list[FileOutcome]) -> dict[str, int]:

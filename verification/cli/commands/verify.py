@@ -80,47 +80,16 @@ def _run_one(args: argparse.Namespace) -> int:
     import json
 
     from ctc.core.files import write_text_atomic
-    from ctc.core.spec import load_spec
-    from ctc.core.waypoints import load_waypoints
-    from ctc.errors import InputFileError
+    from verification.batch.files import FileChecker
     from verification.cli.commands._common import require_safe_outputs
-    from verification.errors import VerificationError
-    from verification.inputs.parts import ReadOptions
-    from verification.inputs.readers import RtdeSignal, TrajectoryFormat, open_input
+    from verification.cli.commands._verify_many import file_check_of
     from verification.junit import reports_to_junit_xml
-    from verification.suite import verify
 
     require_safe_outputs({"--json": args.json, "--junit": args.junit},
                          {"trajectory": args.file, "--spec": args.spec,
                           "--waypoints": args.waypoints})
-    spec = load_spec(args.spec).with_overrides(tolerance_rel=args.tolerance_rel)
-    opened = open_input(args.file, TrajectoryFormat(args.file_format))  # read once
-    fmt = opened.format
-    if args.signal is not None and fmt is not TrajectoryFormat.RTDE:
-        raise InputFileError(f"--signal applies to RTDE logs only; this file is read as "
-                             f"{fmt.value}", path=args.file)
-    if args.topic is not None and fmt is not TrajectoryFormat.ROSBAG:
-        raise InputFileError(f"--topic applies to ROS bags only; this file is read as "
-                             f"{fmt.value}", path=args.file)
-    signal = RtdeSignal(args.signal or "target")
-    parts = opened.parts(signal, ReadOptions(topic=args.topic, joint_order=spec.joint_names))
-    del opened  # its text is as large as the file: free it before the checks run
-    waypoints = load_waypoints(args.waypoints) if args.waypoints else None
-    reports = []
-    for part in parts:
-        try:
-            reports.append(verify(part.trajectory, spec, waypoints=waypoints,
-                                  require_rest=args.require_rest))
-        except VerificationError as exc:  # say which file (and message) does not fit
-            where = f"{part.label}: " if part.label else ""
-            raise InputFileError(f"{where}{exc}", path=args.file) from exc
-
-    source: dict[str, object] = {"file": args.file, "format": fmt.value}
-    if fmt is TrajectoryFormat.RTDE:
-        source["signal"] = signal.value
-    topic = parts[0].details.get("topic")
-    if topic is not None:
-        source["topic"] = topic
+    verified = FileChecker(file_check_of(args)).verify_file(args.file, strict_options=True)
+    source, parts, reports = verified.source, verified.parts, verified.reports
     outputs = []
     if args.json:
         outputs.append((args.json, json.dumps(_json_document(source, parts, reports),
@@ -139,19 +108,12 @@ def _run_one(args: argparse.Namespace) -> int:
     return 0 if all(report.passed for report in reports) else 1
 
 
-def _part_dict(part, report) -> dict:
-    return {"label": part.label, "details": dict(part.details), "notes": list(part.notes),
-            **report.to_dict()}
-
-
 def _json_document(source: dict, parts, reports) -> object:
     """One report as before (with the reader's notes); several as a list of messages."""
     from ctc.core.files import to_jsonable
+    from verification.batch.file_results import file_document
 
-    if len(parts) == 1:
-        return to_jsonable({**source, **_part_dict(parts[0], reports[0])})
-    return to_jsonable({**source, "passed": all(r.passed for r in reports),
-                        "messages": [_part_dict(p, r) for p, r in zip(parts, reports)]})
+    return to_jsonable(file_document(source, parts, reports))
 
 
 def _overall_verdict(parts, reports) -> str:
