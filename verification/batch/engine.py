@@ -83,11 +83,18 @@ class Engine(ABC):
         CPU accounting."""
         return ()
 
+    def stop_now(self) -> None:
+        """Stop the workers without waiting for the items they run (Ctrl-C)."""
+        self.close()
+
     def __enter__(self) -> Engine:
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def __exit__(self, exc_type: type[BaseException] | None, *exc: object) -> None:
+        if exc_type is not None and issubclass(exc_type, KeyboardInterrupt):
+            self.stop_now()
+        else:
+            self.close()
 
 
 def make_engine(kind: EngineKind, jobs: int, address: str | None = None) -> Engine:

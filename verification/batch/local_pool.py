@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import time
 from collections.abc import Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -23,10 +24,14 @@ from verification.errors import VerificationError
 # How long to wait for every worker to answer after start-up [s] (Drake's import and the
 # planners' compilation take a few seconds each on a loaded machine).
 START_TIMEOUT_S = 600.0
+# How long to wait for a terminated worker to exit [s].
+STOP_TIMEOUT_S = 10.0
 
 
 def _build_worker(work: Work) -> None:
-    """A pool process's initializer: build its worker state once."""
+    """A pool process's initializer: build its worker state once. Ctrl-C reaches the
+    whole process group; only the parent acts on it (it stops the workers)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     worker_for(work)
 
 
@@ -122,6 +127,20 @@ class LocalEngine(Engine):
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+
+    def stop_now(self) -> None:
+        """Cancel the queued items and terminate the worker processes (their running items
+        are dropped: a campaign's file holds only finished ones, ``--resume`` redoes them)."""
+        if self._pool is None:
+            return
+        # the executor's own process table (Python 3.14 adds terminate_workers() for this)
+        processes = list((getattr(self._pool, "_processes", None) or {}).values())
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            process.join(STOP_TIMEOUT_S)
+        self._pool = None
 
 
 _END = object()

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from enum import Enum
 from pathlib import Path
@@ -86,9 +88,26 @@ class TaskRecord:
 
 
 def append_record(stream: IO[str], record: TaskRecord) -> None:
-    """Write ``record`` as one whole line and flush it to the file."""
-    stream.write(record.to_json_line())
-    stream.flush()
+    """Write ``record`` as one whole line and flush it to the file; a Ctrl-C arriving
+    meanwhile is held until the line is out (it would cut a write in two)."""
+    line = record.to_json_line()
+    with _interrupts_held():
+        stream.write(line)
+        stream.flush()
+
+
+@contextmanager
+def _interrupts_held() -> Iterator[None]:
+    """SIGINT blocked in this thread for the block (where the platform can), delivered
+    after it."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def repair_tail(path: str | Path) -> bool:

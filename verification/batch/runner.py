@@ -85,7 +85,8 @@ class TaskRunner:
             return replace(record, status=TaskStatus.CRASHED, reason=_error_text(exc))
         record = replace(record, lower_bound_s=bound, solve_time_s=solve_s)
         try:
-            report = verify(result.trajectory, problem.spec, waypoints=problem.waypoints,
+            spec = problem.spec.with_overrides(tolerance_rel=self.settings.tolerance_rel)
+            report = verify(result.trajectory, spec, waypoints=problem.waypoints,
                             require_rest=True)
         except Exception as exc:  # verification must not fail on a planner's output
             return replace(record, status=TaskStatus.CRASHED,

@@ -41,7 +41,9 @@ class CampaignSettings:
 
     ``spec`` is ``"random"`` (limits drawn per task), a built-in spec name or a TOML path;
     ``planner`` a :class:`PlannerKind` value; ``tasks`` how many; ``seed`` the campaign's
-    seed; ``near_limits_fraction`` the share of near-limit tasks in [0, 1].
+    seed; ``near_limits_fraction`` the share of near-limit tasks in [0, 1];
+    ``tolerance_rel`` the relative slack the verification allows on every limit, a
+    fraction in [0, 1) (None: each task's spec's own, 0 for the drawn and built-in specs).
     """
 
     tasks: int
@@ -51,6 +53,7 @@ class CampaignSettings:
     waypoints_min: int = 2
     waypoints_max: int = 8
     near_limits_fraction: float = 0.0
+    tolerance_rel: float | None = None
 
     def __post_init__(self) -> None:
         check_fields(self, Rule.INTEGER_AT_LEAST, "tasks", minimum=1)
@@ -60,14 +63,21 @@ class CampaignSettings:
                 f">= waypoints_min ({self.waypoints_min})")
         check_range(self, "near_limits_fraction", 0.0, 1.0)
         check_type(self, "spec", str)
+        if self.tolerance_rel is not None:
+            check_range(self, "tolerance_rel", 0.0, 1.0, high_open=True)
         require(self.planner in {k.value for k in PlannerKind}, self, "planner",
                 f"one of {', '.join(k.value for k in PlannerKind)}")
 
     def identity(self) -> dict[str, object]:
-        """The settings a task's record depends on (a resumed file must match them)."""
-        return {"campaign_seed": self.seed, "spec": self.spec, "planner": self.planner,
-                "waypoints_min": self.waypoints_min, "waypoints_max": self.waypoints_max,
-                "near_limits_fraction": self.near_limits_fraction}
+        """The settings a task's record depends on (a resumed file must match them;
+        ``tolerance_rel`` only when given, so files written without it still resume)."""
+        identity: dict[str, object] = {
+            "campaign_seed": self.seed, "spec": self.spec, "planner": self.planner,
+            "waypoints_min": self.waypoints_min, "waypoints_max": self.waypoints_max,
+            "near_limits_fraction": self.near_limits_fraction}
+        if self.tolerance_rel is not None:
+            identity["tolerance_rel"] = self.tolerance_rel
+        return identity
 
 
 @dataclass(frozen=True)

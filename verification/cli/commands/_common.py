@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import math
+import signal
+import threading
 
 from ctc.core.problem import PlanningProblem
 from ctc.core.spec import load_spec
@@ -28,6 +30,35 @@ def positive_int(text: str) -> int:
 def non_negative_int(text: str) -> int:
     """argparse type: an integer >= 0."""
     return _int_at_least(text, 0)
+
+
+def relative_tolerance(text: str) -> float:
+    """argparse type: a fraction in [0, 1)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a fraction in [0, 1), e.g. 1e-6, got "
+                                         f"{text!r}") from None
+    if not 0.0 <= value < 1.0:
+        raise argparse.ArgumentTypeError(f"expected a fraction in [0, 1), e.g. 1e-6, got "
+                                         f"{text!r}")
+    return value
+
+
+def add_tolerance_argument(parser: argparse.ArgumentParser) -> None:
+    """``--tolerance-rel X``: the relative slack on every limit the verification allows."""
+    parser.add_argument("--tolerance-rel", type=relative_tolerance, default=None, metavar="X",
+                        help="accept a relative slack X (a fraction, e.g. 1e-6) on every "
+                             "limit on top of the spec's absolute tolerance (default: the "
+                             "spec's, strict 0 for the built-in specs)")
+
+
+def restore_interrupt() -> None:
+    """Let Ctrl-C (SIGINT) raise KeyboardInterrupt here even when the command was started
+    in the background: a shell starts background jobs with SIGINT ignored, and Python
+    then installs no handler. Workers ignore it; this process stops them."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def positive_float(text: str) -> float:

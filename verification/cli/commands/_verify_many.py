@@ -19,8 +19,9 @@ def run_many(args: argparse.Namespace) -> int:
     from ctc.core.files import write_text_atomic
     from verification.batch.engine import EngineKind, make_engine
     from verification.batch.files import FileItem, collect_files
-    from verification.cli.commands._common import require_output_directory
+    from verification.cli.commands._common import require_output_directory, restore_interrupt
 
+    restore_interrupt()
     require_output_directory(args.json)
     require_output_directory(args.junit)
     check = file_check_of(args)

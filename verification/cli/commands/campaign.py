@@ -6,7 +6,11 @@ import argparse
 import sys
 import time
 
-from verification.cli.commands._common import non_negative_int, positive_int
+from verification.cli.commands._common import (
+    add_tolerance_argument,
+    non_negative_int,
+    positive_int,
+)
 
 HELP = ("plan and verify N seeded random tasks on local processes or a Ray cluster, one JSON "
         "line per task")
@@ -45,6 +49,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--near-limits", type=fraction, default=0.0, metavar="FRACTION",
                         help="share of tasks whose waypoints have two or three joints within "
                              "1-8%% of a range end (default: 0)")
+    add_tolerance_argument(parser)
     parser.add_argument("--jobs", type=positive_int, default=1, metavar="N",
                         help="workers: local processes, or Ray actors (default: 1)")
     parser.add_argument("--engine", choices=["local", "ray"], default="local",
@@ -64,15 +69,17 @@ def run(args: argparse.Namespace) -> int:
     from verification.batch.engine import EngineKind, make_engine
     from verification.batch.summary import format_tally
     from verification.batch.tasks import CampaignSettings
-    from verification.cli.commands._common import require_output_directory
+    from verification.cli.commands._common import require_output_directory, restore_interrupt
 
+    restore_interrupt()
     require_output_directory(args.out)
     if args.address is not None and args.engine != "ray":
         raise InputFileError("--address applies to --engine ray only", path=args.address)
     settings = CampaignSettings(tasks=args.tasks, seed=args.seed, spec=args.spec,
                                 planner=args.planner, waypoints_min=args.waypoints_min,
                                 waypoints_max=args.waypoints_max,
-                                near_limits_fraction=args.near_limits)
+                                near_limits_fraction=args.near_limits,
+                                tolerance_rel=args.tolerance_rel)
     if settings.spec != "random":
         from verification.batch.tasks import fixed_spec
 

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from verification.cli.commands._common import positive_int
+from verification.cli.commands._common import add_tolerance_argument, positive_int
 
 HELP = ("verify a trajectory file (exact JSON, CSV samples, UR RTDE log, ROS 2 YAML, ROS bag, "
         "URScript) against a spec")
@@ -31,10 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--topic", metavar="NAME",
                         help="ROS bags: the topic to verify, JointState or JointTrajectory "
                              "(default: the bag's only topic of those types)")
-    parser.add_argument("--tolerance-rel", type=relative_tolerance, default=None, metavar="X",
-                        help="accept a relative slack X (a fraction, e.g. 1e-6) on every "
-                             "limit on top of the spec's absolute tolerance (default: the "
-                             "spec's, strict 0 for the built-in specs)")
+    add_tolerance_argument(parser)
     parser.add_argument("--signal", choices=["target", "actual"], default=None,
                         help="RTDE logs: verify the target (default) or the actual signal")
     parser.add_argument("--waypoints", metavar="table1|FILE.csv",
@@ -46,19 +43,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="write JUnit XML, one testcase per check and joint")
     parser.add_argument("--all", action="store_true",
                         help="print every result, not only the worst joint of each check")
-
-
-def relative_tolerance(text: str) -> float:
-    """argparse type: a fraction in [0, 1)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a fraction in [0, 1), e.g. 1e-6, got "
-                                         f"{text!r}") from None
-    if not 0.0 <= value < 1.0:
-        raise argparse.ArgumentTypeError(f"expected a fraction in [0, 1), e.g. 1e-6, got "
-                                         f"{text!r}")
-    return value
 
 
 def run(args: argparse.Namespace) -> int:
