@@ -22,3 +22,28 @@ class SquareWork:
 
     def lost(self, item: int, reason: str) -> tuple[int, str]:
         return item, f"lost: {reason}"
+
+
+class _Builds:
+    """How many worker states this process built (one per process is the contract)."""
+
+    count = 0
+
+
+class PidReporter:
+    def __init__(self) -> None:
+        _Builds.count += 1
+
+    def run(self, item: int) -> tuple[int, int, int]:
+        return item, os.getpid(), _Builds.count
+
+
+@dataclass(frozen=True)
+class PidWork:
+    """Each item answered with the process that ran it and how often it built its state."""
+
+    def build(self) -> PidReporter:
+        return PidReporter()
+
+    def lost(self, item: int, reason: str) -> tuple[int, int, int]:
+        return item, -1, -1

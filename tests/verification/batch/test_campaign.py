@@ -142,6 +142,35 @@ def test_a_plan_that_breaks_a_limit_fails_the_campaign(tmp_path, monkeypatch, ca
     assert "violations 2" in stdout
 
 
+def test_relative_tolerance_reaches_the_verification_and_names_the_campaign(
+        small_campaign, tmp_path, monkeypatch):
+    """--tolerance-rel X: each plan (the same plans) is verified against a spec whose
+    relative tolerance is X, margins never shrink, and X is in the campaign's identity (a
+    resume with another tolerance is refused)."""
+    seen = []
+    real = runner.verify
+
+    def spy(trajectory, spec, **kwargs):
+        seen.append(spec.tolerance.relative)
+        return real(trajectory, spec, **kwargs)
+
+    monkeypatch.setattr(runner, "verify", spy)
+    out = tmp_path / "loose.jsonl"
+    loose = dataclasses.replace(SMALL, tasks=2, tolerance_rel=0.25)
+    with LocalEngine(1) as engine:
+        run_campaign(loose, out, engine)
+    assert seen == [0.25, 0.25]
+    records = deterministic_records(out)
+    assert records.keys() <= small_campaign.keys()
+    for seed, record in records.items():
+        strict = small_campaign[seed]
+        assert record["campaign"] == {**strict["campaign"], "tolerance_rel": 0.25}
+        assert record["duration_s"] == strict["duration_s"]
+        assert record["worst_margin"] >= strict["worst_margin"]
+    with LocalEngine(1) as engine, pytest.raises(InputFileError, match="other settings"):
+        run_campaign(dataclasses.replace(loose, tolerance_rel=None), out, engine, resume=True)
+
+
 @pytest.mark.parametrize("extra, said", [
     (["--near-limits", "1.5"], "--near-limits"),
     (["--jobs", "0"], "--jobs"),
@@ -149,6 +178,7 @@ def test_a_plan_that_breaks_a_limit_fails_the_campaign(tmp_path, monkeypatch, ca
     (["--waypoints-min", "5", "--waypoints-max", "3"], "waypoints_max"),
     (["--spec", "nosuch"], "nosuch"),
     (["--address", "auto"], "--address"),
+    (["--tolerance-rel", "1"], "--tolerance-rel"),
 ])
 def test_bad_flags_exit_2_with_one_line(tmp_path, capsys, extra, said):
     """Bad flags or settings: exit 2, one line on stderr naming what is wrong, no file."""

@@ -3,7 +3,9 @@ item reported lost and the rest finished on a new pool."""
 
 from __future__ import annotations
 
-from tests.helpers.batch_work import KILLER, SquareWork
+import os
+
+from tests.helpers.batch_work import KILLER, PidWork, SquareWork
 from verification.batch.engine import IN_FLIGHT_PER_WORKER
 from verification.batch.local_pool import LocalEngine
 
@@ -15,6 +17,19 @@ def test_two_workers_answer_every_item_once():
         results = sorted(engine.results(range(20)))
         assert len(set(engine.worker_pids())) == 2
     assert results == [(i, i * i) for i in range(20)]
+
+
+def test_items_run_in_the_workers_each_built_once():
+    """Thirty items on two workers: all run in the two started worker processes (not in
+    this one), each of which built its state exactly once."""
+    with LocalEngine(2) as engine:
+        engine.start(PidWork())
+        results = list(engine.results(range(30)))
+        workers = set(engine.worker_pids())
+    assert sorted(item for item, _, _ in results) == list(range(30))
+    pids = {pid for _, pid, _ in results}
+    assert pids <= workers and os.getpid() not in pids
+    assert {builds for _, _, builds in results} == {1}
 
 
 def test_a_dying_worker_loses_its_item_not_the_batch():

@@ -100,13 +100,13 @@ def test_junit_has_one_testsuite_per_file_named_by_its_path(fleet, tmp_path, cap
 
 
 def test_two_jobs_print_and_write_the_same(fleet, tmp_path, capsys):
-    """--jobs 2 prints the same lines and writes the same JSON as one job."""
+    """--jobs 2 prints the same lines and writes the same JSON and JUnit as one job."""
     outputs = []
     for jobs in ("1", "2"):
-        path = tmp_path / f"j{jobs}.json"
+        path, junit = tmp_path / f"j{jobs}.json", tmp_path / f"j{jobs}.xml"
         code, out, _ = run_ctc("verify", str(fleet), "--jobs", jobs, "--json", str(path),
-                               capsys=capsys)
-        outputs.append((code, out, json.loads(path.read_text())))
+                               "--junit", str(junit), capsys=capsys)
+        outputs.append((code, out, json.loads(path.read_text()), junit.read_text()))
     assert outputs[0] == outputs[1]
 
 

@@ -91,6 +91,9 @@ def run(args: argparse.Namespace) -> int:
         sys.stderr.write(f"campaign: dropped a partial last line of {args.out} (redone)\n")
     lines = format_tally(outcome.tally, outcome.ran, outcome.elapsed_s)
     lines.append(f"workers: {args.jobs} ({args.engine}), start-up {outcome.start_up_s:.2f} s")
+    if args.tolerance_rel is not None:
+        lines.append(f"verified with a relative tolerance of {args.tolerance_rel:g} of each "
+                     f"limit")
     verdict = ("FAIL: a plan broke a limit or a task crashed" if outcome.tally.failed else
                "PASS: every planned task within its limits (refusals counted above)")
     sys.stdout.write("\n".join([*lines, verdict]) + f"\n-> {args.out}\n")
