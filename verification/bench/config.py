@@ -34,8 +34,8 @@ class BenchConfig:
     timed call each by default, as 200 tasks give the medians); the sweeps' sizes are
     waypoint counts and grid intervals; ``verify_samples`` x 6 joints and
     ``verify_segments`` size the verification speed cases; ``campaign_tasks`` the campaign
-    rows' size (none in ``quick``: spawning workers and Ray take longer than the rest of a
-    quick run).
+    rows' size and ``verify_batch_logs`` the batch verification rows' (none in ``quick``:
+    spawning workers and Ray take longer than the rest of a quick run).
     """
 
     label: str = "full"
@@ -54,13 +54,15 @@ class BenchConfig:
     # the campaign rows: tasks per run (0: none) and whether Ray runs beside local workers
     campaign_tasks: int = 100
     campaign_ray: bool = True
+    # the verify-batch rows: RTDE logs (10 s at 500 Hz) verified on 1 and 2 workers (0: none)
+    verify_batch_logs: int = 40
 
     def __post_init__(self) -> None:
         check_fields(self, Rule.INTEGER_AT_LEAST, "table1_repeats", "random_repeats",
                      "single_repeats", "ruckig_repeats", "scaling_repeats", "verify_repeats",
                      "verify_samples", "verify_segments", minimum=1)
         check_fields(self, Rule.INTEGER_AT_LEAST, "random_tasks", "single_moves",
-                     "campaign_tasks", minimum=0)
+                     "campaign_tasks", "verify_batch_logs", minimum=0)
         object.__setattr__(self, "waypoint_counts", tuple(self.waypoint_counts))
         object.__setattr__(self, "grid_intervals", tuple(self.grid_intervals))
         require(not any(c < MIN_WAYPOINT_COUNT for c in self.waypoint_counts), self,
@@ -76,7 +78,7 @@ class BenchConfig:
                    single_moves=1, single_repeats=1, ruckig_repeats=100,
                    waypoint_counts=(2, 4, 8), grid_intervals=(50, 100, 200),
                    scaling_repeats=1, verify_samples=10_000, verify_segments=1_000,
-                   verify_repeats=1, campaign_tasks=0)
+                   verify_repeats=1, campaign_tasks=0, verify_batch_logs=0)
 
     def to_dict(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in vars(self).items()}

@@ -185,6 +185,23 @@ def _campaign_lines(result: BenchResult) -> list[str]:
     return lines
 
 
+def _verify_batch_lines(result: BenchResult) -> list[str]:
+    b = result.verify_batch
+    if b is None:
+        return []
+    lines = [f"verify-batch (ctc verify DIR --jobs N on RTDE logs of {b.log_duration_s:g} s "
+             f"at 500 Hz, {b.log_bytes / 1e6:.1f} MB each; workers started before the clock)",
+             f"  {'workers':>8}{'files':>7}{'start-up':>11}{'files/s':>9}{'CPU/wall':>9}"
+             f"{'CPU/file':>10}{'pass':>6}  outcomes"]
+    for r in b.runs:
+        lines.append(f"  {r.jobs:>8}{r.files:>7}{_time(r.start_up_s):>11}"
+                     f"{r.files_per_s:>9.3g}{_num(r.cpu_share, '.2f'):>9}"
+                     f"{_time(r.cpu_per_file_s):>10}{r.passed:>6}  "
+                     f"{'same as 1 worker' if r.same_outcomes else 'DIFFER from 1 worker'}")
+    lines.append(f"  speed-up 2 vs 1 workers (files/s): {_num(b.speedup, '.3g')}")
+    return lines
+
+
 def _target_lines(result: BenchResult) -> list[str]:
     lines = ["targets (measured in this run)"]
     for t in result.targets():
@@ -219,6 +236,7 @@ def format_report(result: BenchResult) -> str:
                       [s for s in result.scaling if s.variable == "grid_intervals"]),
         _speed_lines(result),
         _campaign_lines(result),
+        _verify_batch_lines(result),
         _target_lines(result),
     ]
     return "\n\n".join("\n".join(lines) for lines in sections if lines) + "\n"

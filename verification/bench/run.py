@@ -17,6 +17,8 @@ against the peers, :mod:`verification.bench.peers`) hold on a shared, noisy mach
 5. **Verification speed** (:mod:`verification.bench.verify_speed`).
 6. **Campaign throughput** (:mod:`verification.bench.campaign_speed`): one campaign on 1
    and 2 local workers and on 2 Ray actors, start-up apart.
+7. **Batch verification** (:mod:`verification.bench.verify_batch_speed`): a fleet's RTDE
+   logs verified on 1 and 2 local workers, start-up apart.
 
 The environment (:mod:`verification.bench.environment`; the load average at the start of
 every section and at the end) is recorded with the figures. Nothing here asserts on time;
@@ -37,6 +39,7 @@ from verification.bench.records import PlannerRun, ProblemRecord, to_jsonable_di
 from verification.bench.session import BenchSession, run_problem
 from verification.bench.sweeps import ScalingSeries, grid_sweep, waypoint_sweep
 from verification.bench.targets import Target, comparisons, targets
+from verification.bench.verify_batch_speed import BatchVerifySpeed, batch_verify_speed
 from verification.bench.verify_speed import VerifySpeedCase, verification_speed
 
 SCHEMA = "ctc-bench/1"
@@ -63,6 +66,7 @@ class BenchResult:
     elapsed_s: float
     campaign: CampaignSpeed | None = None
     warm_up_s: Mapping[str, float] | None = None
+    verify_batch: BatchVerifySpeed | None = None
 
     def problem(self, name: str) -> ProblemRecord | None:
         return next((p for p in self.problems if p.name == name), None)
@@ -102,6 +106,7 @@ class BenchResult:
             "scaling": [s.to_dict() for s in self.scaling],
             "verification_speed": [c.to_dict() for c in self.verify_speed],
             "campaign": None if self.campaign is None else self.campaign.to_dict(),
+            "verify_batch": None if self.verify_batch is None else self.verify_batch.to_dict(),
             "comparisons": self.comparisons(),
             "targets": [t.to_dict() for t in self.targets()],
         })
@@ -155,10 +160,12 @@ def run_bench(config: BenchConfig | None = None,
     speed = verification_speed(session)
     session.section("campaign throughput")
     campaign = campaign_speed(session)
+    session.section("batch verification")
+    batch = batch_verify_speed(session)
     session.section("end")
     return BenchResult(config, env, dict(session.load_average), tuple(problems), scaling,
                        speed, _ruckig_status(session), session.elapsed_s(), campaign,
-                       warm)
+                       warm, batch)
 
 
 __all__ = ["SCHEMA", "BenchResult", "run_bench"]
