@@ -67,9 +67,14 @@ class TorqueCheck(Check):
 
     def check_sampled(self, samples: SampledKinematics,
                       context: CheckContext) -> list[CheckResult]:
+        from ur5e.newton_euler import inverse_dynamics_points
+
         model = robot_model(context)
-        tau = model.inverse_dynamics_batch(samples.position_rad, samples.velocity_rad_s,
-                                           samples.acceleration_rad_s2)
+        # the vectorised Newton-Euler recursion: Drake's inverse dynamics to 1e-9 N m (tested),
+        # without one Drake call per sample of a long log
+        tau = inverse_dynamics_points(samples.position_rad, samples.velocity_rad_s,
+                                      samples.acceleration_rad_s2, model.handles.payload_kg,
+                                      model.handles.payload_p_TP_m)
         values, times = sampled_peaks(tau, samples.time_s)
         method, details = sampled_method(samples, "velocity", "acceleration")
         details["payload_kg"] = model.payload_kg
