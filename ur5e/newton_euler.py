@@ -128,4 +128,16 @@ def inverse_dynamics_points(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
     return tau
 
 
-__all__ = ["LINKS", "NewtonEulerLink", "inverse_dynamics_points"]
+def link_arrays() -> tuple[np.ndarray, ...]:
+    """:data:`LINKS` as arrays for compiled code: cos and sin of the twists (6,), ``p_m``
+    (6, 3) and ``s_m`` (6, 3) [m], masses (6,) [kg], tensors about the centres of mass
+    (6, 3, 3) [kg m^2]."""
+    return (np.array([link.cos_alpha for link in LINKS]),
+            np.array([link.sin_alpha for link in LINKS]),
+            np.array([link.p_m for link in LINKS]),
+            np.array([link.s_m for link in LINKS]),
+            np.array([link.mass_kg for link in LINKS]),
+            np.array([link.inertia_kgm2 for link in LINKS]))
+
+
+__all__ = ["LINKS", "NewtonEulerLink", "inverse_dynamics_points", "link_arrays"]

@@ -28,7 +28,12 @@ from ctc.core.path import JointPath
 from ctc.core.spec import ConstraintSpec
 from ctc.errors import RetimingInfeasibleError
 from ctc.topp import kernels
-from ctc.topp.torque_rows import PathDynamicsCache, torque_coefficients, torque_rows_needed
+from ctc.topp.torque_rows import (
+    PathDynamicsCache,
+    PathDynamicsSource,
+    torque_coefficients,
+    torque_rows_needed,
+)
 from ur5e.model import UR5eModel
 
 ALPHA_EPS = 1e-12
@@ -78,14 +83,17 @@ def constraint_rows(s: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarra
                     spec: ConstraintSpec, model: UR5eModel | None, utilisation: float = 1.0,
                     acceleration_limit_rad_s2: np.ndarray | None = None, *,
                     torque_rows_from: float = 1.0,
-                    dynamics_cache: PathDynamicsCache | None = None) -> PathRows:
+                    dynamics_cache: PathDynamicsCache | None = None,
+                    dynamics_source: PathDynamicsSource = PathDynamicsSource.DRAKE,
+                    ) -> PathRows:
     """Rows at path coordinates s (K,) from the path's q, q', q'' there (each (K, n)).
 
     ``acceleration_limit_rad_s2`` overrides the spec's rated a_i,0 (e.g. an EKF estimate).
     ``utilisation`` < 1 plans against that fraction of each limit. Torque rows are built
     only at points where the arm's torque bound reaches ``torque_rows_from`` of the
     headroom (:func:`ctc.topp.torque_rows.torque_rows_needed`; inactive rows elsewhere),
-    with Drake's terms through ``dynamics_cache`` when given.
+    with the coefficients from ``dynamics_source`` (Drake's terms through
+    ``dynamics_cache`` when given).
     """
     a0 = spec.acceleration_max_rad_s2 if acceleration_limit_rad_s2 is None \
         else np.asarray(acceleration_limit_rad_s2, dtype=float)
@@ -100,7 +108,8 @@ def constraint_rows(s: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarra
         tau = utilisation * spec.torque_max_Nm
         needed = torque_rows_needed(dq, utilisation * spec.velocity_max_rad_s, a0, tau,
                                     model.torque_bounds, torque_rows_from)
-        m, c, g = torque_coefficients(model, q, dq, ddq, needed, dynamics_cache)
+        m, c, g = torque_coefficients(model, q, dq, ddq, needed, dynamics_cache,
+                                      dynamics_source)
         alpha.append(m)
         beta.append(c)
         lo.append(np.where(needed[:, None], -tau[None, :] - g, -INF))

@@ -10,6 +10,12 @@ come near it, so it gets no torque rows (inactive rows: alpha = beta = 0, bounds
 every pass ignores) and Drake is not asked about it. The planners' final checks still
 evaluate the torque of the finished trajectory through Drake.
 
+**Where the coefficients come from** (:class:`PathDynamicsSource`). By default the
+compiled Newton-Euler recursion of :mod:`ctc.topp.newton_euler_kernels` over the measured
+parameters (the same torques as Drake's to rounding, tested to 1e-9); DRAKE asks Drake's
+MultibodyPlant point by point, so the two can be compared. Every final check of a finished
+trajectory stays on Drake either way.
+
 **Reuse.** :class:`PathDynamicsCache` keeps Drake's M(q), bias C(q, q') q' and gravity per
 path point (q, q') it has seen, so retiming the same stretch of a path again (repair rounds,
 jerk windows, a replan along the unchanged part of a path) does not call Drake again.
@@ -17,12 +23,23 @@ jerk windows, a replan along the unchanged part of a path) does not call Drake a
 
 from __future__ import annotations
 
+from enum import Enum
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from ur5e.bounds import TorqueBounds
-from ur5e.model import UR5eModel
+if TYPE_CHECKING:  # the planners' config imports this module: no Drake at import time
+    from ur5e.bounds import TorqueBounds
+    from ur5e.model import UR5eModel
 
 CACHE_POINTS = 50_000  # entries kept before the cache starts afresh (bounded memory)
+
+
+class PathDynamicsSource(Enum):
+    """Where the retiming's torque coefficients m, c, g come from."""
+
+    NEWTON_EULER = "newton_euler"  # compiled recursion, no cache needed
+    DRAKE = "drake"  # Drake's MultibodyPlant per point, through the PathDynamicsCache
 
 
 class PathDynamicsCache:
@@ -80,13 +97,21 @@ def torque_rows_needed(dq: np.ndarray, velocity_max: np.ndarray, acceleration_ma
 
 def torque_coefficients(model: UR5eModel, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
                         needed: np.ndarray, cache: PathDynamicsCache | None,
+                        source: PathDynamicsSource = PathDynamicsSource.DRAKE,
                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """m = M q', c = M q'' + C(q, q') q' and g (each (K, n)) at the ``needed`` points,
-    zero elsewhere; through ``cache`` when given."""
+    zero elsewhere; from ``source`` (Drake through ``cache`` when given)."""
     K, n = q.shape
     m, c, g = np.zeros((K, n)), np.zeros((K, n)), np.zeros((K, n))
     idx = np.flatnonzero(needed)
     if idx.size == 0:
+        return m, c, g
+    if source is PathDynamicsSource.NEWTON_EULER:
+        from ctc.topp.newton_euler_kernels import newton_euler_path_coefficients
+
+        handles = model.handles
+        m[idx], c[idx], g[idx] = newton_euler_path_coefficients(
+            q[idx], dq[idx], ddq[idx], handles.payload_kg, handles.payload_p_TP_m)
         return m, c, g
     if cache is None:
         m[idx], c[idx], g[idx] = model.path_torque_coefficients_batch(q[idx], dq[idx],

@@ -7,6 +7,7 @@ from enum import Enum
 
 from ctc.core.validate import Rule, check_fields, check_range, check_type
 from ctc.planners.improved.qpso import SwarmConfig
+from ctc.topp.torque_rows import PathDynamicsSource
 
 
 class ReferenceObjective(Enum):
@@ -32,6 +33,9 @@ class ImprovedCtcConfig:
     enforced at grid points, not between them. ``local_repair_rounds`` bounds the local
     tightenings of a piece between rests where its smoothing overshoots
     (:mod:`ctc.planners.improved.local_repair`; 0 leaves every overshoot to the time scale).
+    ``path_dynamics`` says where the retiming's torque rows come from (the compiled
+    Newton-Euler recursion by default, or Drake); the critical scales and every final check
+    of the finished trajectory use Drake either way.
     """
 
     swarm: SwarmConfig = field(default_factory=SwarmConfig)
@@ -47,6 +51,7 @@ class ImprovedCtcConfig:
     repair_rounds: int = 3
     local_repair_rounds: int = 1
     torque_dense_from: float = 0.8
+    path_dynamics: PathDynamicsSource = PathDynamicsSource.NEWTON_EULER
 
     @classmethod
     def replanning(cls) -> ImprovedCtcConfig:
@@ -64,6 +69,7 @@ class ImprovedCtcConfig:
     def __post_init__(self) -> None:
         check_type(self, "swarm", SwarmConfig)
         check_type(self, "objective", ReferenceObjective)
+        check_type(self, "path_dynamics", PathDynamicsSource)
         check_fields(self, Rule.INTEGER_AT_LEAST, "grid_intervals", minimum=10)
         check_fields(self, Rule.INTEGER_AT_LEAST, "local_repair_rounds", minimum=0)
         check_range(self, "torque_utilisation", 0.0, 1.0, low_open=True)

@@ -95,7 +95,8 @@ class GridRetimer:
         planning = spec if model is None else self._with_margin(spec)
         rows = constraint_rows(geometry.sigma, geometry.q, geometry.dq, geometry.ddq, planning,
                                model, torque_rows_from=self.config.torque_dense_from,
-                               dynamics_cache=self.dynamics_cache)
+                               dynamics_cache=self.dynamics_cache,
+                               dynamics_source=self.config.path_dynamics)
         return Prepared(geometry.arc, geometry.start, geometry.end, rows,
                         geometry.speed_0**2, geometry.speed_e**2)
 
