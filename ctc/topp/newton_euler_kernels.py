@@ -15,6 +15,7 @@ itself tested against Drake), written per point in scalar loops over the link co
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
@@ -162,6 +163,15 @@ def path_coefficients_kernel(q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
             c[k, j] -= g[k, j]
 
 
+@lru_cache(maxsize=1)
+def _constants() -> tuple[np.ndarray, ...]:
+    """The link arrays, built once and read-only (constants of the robot)."""
+    arrays = link_arrays()
+    for array in arrays:
+        array.setflags(write=False)
+    return arrays
+
+
 def newton_euler_path_coefficients(q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
                                    payload_kg: float,
                                    payload_p_TP_m: tuple[float, float, float],
@@ -171,11 +181,18 @@ def newton_euler_path_coefficients(q: np.ndarray, dq: np.ndarray, ddq: np.ndarra
     ``payload_kg`` at ``payload_p_TP_m`` in tool0 [m]."""
     q, dq, ddq = (np.ascontiguousarray(x, dtype=np.float64) for x in (q, dq, ddq))
     m, c, g = (np.empty_like(q) for _ in range(3))
-    ca, sa, p, com, mass, inertia = link_arrays()
+    ca, sa, p, com, mass, inertia = _constants()
     path_coefficients_kernel(q, dq, ddq, ca, sa, p, com, mass, inertia, float(payload_kg),
                              np.asarray(payload_p_TP_m, dtype=np.float64), GRAVITY_M_S2,
                              m, c, g)
     return m, c, g
 
 
-__all__ = ["newton_euler_path_coefficients", "path_coefficients_kernel"]
+def warm_up() -> None:
+    """Compile the kernel on two points, with and without payload."""
+    q = np.array([[0.1, -1.0, 1.2, -0.5, 1.5, 0.0], [0.0, -1.5, 1.0, 0.3, -1.2, 0.4]])
+    for payload_kg in (0.0, 1.0):
+        newton_euler_path_coefficients(q, 0.5 * q, -q, payload_kg, (0.0, 0.0, 0.05))
+
+
+__all__ = ["newton_euler_path_coefficients", "path_coefficients_kernel", "warm_up"]
