@@ -10,7 +10,7 @@ from ctc.core.path import spline_path
 from ctc.core.spec import ConstraintSpec
 from ctc.core.waypoints import TABLE1
 from ctc.topp.retiming import constraint_rows, time_optimal_grid
-from ctc.topp.torque_rows import PathDynamicsCache
+from ctc.topp.torque_rows import PathDynamicsCache, PathDynamicsSource
 
 
 def slow_spec(table2: ConstraintSpec) -> ConstraintSpec:
@@ -60,3 +60,24 @@ def test_dynamics_cache_reuses_points_and_keeps_values(table2, ur5e_model) -> No
     np.testing.assert_allclose(first.beta, direct.beta, rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(first.torque_gravity, direct.torque_gravity)
 
+
+
+def test_skipped_rows_never_change_the_law_on_random_paths(table2, ur5e_model) -> None:
+    """On seeded random splines through the range, the time law with the rows the bound
+    rules out dropped equals the law with every torque row (Newton-Euler coefficients)."""
+    spec = slow_spec(table2)
+    rng = np.random.default_rng(20261221)
+    dropped = 0
+    for _ in range(4):
+        waypoints = rng.uniform(-2.0, 2.0, (4, 6))
+        path = spline_path(waypoints)
+        s = np.linspace(0.0, 1.0, 81)
+        geometry = (path.evaluate(s, 0), path.evaluate(s, 1), path.evaluate(s, 2))
+        every, some = (constraint_rows(s, *geometry, spec, ur5e_model, torque_rows_from=r,
+                                       dynamics_source=PathDynamicsSource.NEWTON_EULER)
+                       for r in (0.0, 0.8))
+        dropped += int(np.sum(np.all(some.alpha[:, 6:] == 0.0, axis=1)))
+        law, other = time_optimal_grid(every), time_optimal_grid(some)
+        np.testing.assert_allclose(other.b, law.b, rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(other.t, law.t, rtol=1e-12, atol=1e-15)
+    assert dropped > 0
