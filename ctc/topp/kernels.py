@@ -92,6 +92,26 @@ def pairwise_speed_limit(lp: np.ndarray, lq: np.ndarray, lr: np.ndarray, up: np.
 
 
 @kernel
+def binding_lower_lines(A: np.ndarray, lr: np.ndarray, lp: np.ndarray, mvc: np.ndarray,
+                        ) -> np.ndarray:
+    """(N, R) mask of the lower lines the backward pass must sweep: finite lines whose
+    crossing with a dead stop at the next point, :func:`first_positive_crossing` of
+    (A, lr, lp), is below the maximum velocity curve ``mvc`` (N+1,) there.
+
+    Scalar form of the vectorised filter in ``ctc.topp.retiming.backward_pass`` (kept as
+    ``ctc.topp.retiming_reference.binding_lines_reference``).
+    """
+    N, R = A.shape
+    out = np.zeros((N, R), dtype=np.bool_)
+    for k in range(N):
+        for j in range(R):
+            if math.isfinite(lp[k, j]):
+                x = first_positive_crossing(A[k, j], lr[k, j], lp[k, j])
+                out[k, j] = x * x < mvc[k]
+    return out
+
+
+@kernel
 def crossing_below_zero(a: float, b: float, c: float) -> float:
     """:func:`first_positive_crossing` for c < 0 (the backward pass's inner step)."""
     if a > 0.0:
@@ -237,6 +257,7 @@ def warm_up() -> None:
     inv2d = np.array([1.0, 1.0])
     K = backward_sweep(lines[1][:-1] + 1.0, lines[2][:-1], lines[0][:-1], binding, mvc,
                        inv2d, 0.0)
+    binding_lower_lines(lines[1][:-1] + 1.0, lines[2][:-1], lines[0][:-1], mvc)
     forward_sweep(*lines[3:], *lines[:3], rows, 0.1 * rows, -ones, ones, 0.0 * ones,
                   np.array([0.5, 0.5]), K, 0.0)
     for writeable in (True, False):

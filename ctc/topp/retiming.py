@@ -216,14 +216,11 @@ def backward_pass(rows: PathRows, lines: tuple[np.ndarray, ...], mvc: np.ndarray
             f"the end path speed^2 {b_end:.6g} exceeds the limit {mvc[N]:.6g} there", s[N])
     inv2d = 1.0 / (2.0 * np.diff(s))
     A = lq[:-1] + inv2d[:, None]
-    finite = np.isfinite(lp[:-1])
+    lr_k, lp_k = np.ascontiguousarray(lr[:-1]), np.ascontiguousarray(lp[:-1])
+    mvc = np.ascontiguousarray(mvc, dtype=float)
     # a line that allows mvc[k] even when stopping dead at k+1 never binds
-    x_stop = _first_positive_crossing(np.where(finite, A, 1.0), np.where(finite, lr[:-1], 0.0),
-                                      np.where(finite, lp[:-1], -1.0))
-    binding = finite & (x_stop**2 < mvc[:-1, None])
-    return kernels.backward_sweep(A, np.ascontiguousarray(lr[:-1]),
-                                  np.ascontiguousarray(lp[:-1]), binding,
-                                  np.ascontiguousarray(mvc, dtype=float), inv2d,
+    binding = kernels.binding_lower_lines(A, lr_k, lp_k, mvc)
+    return kernels.backward_sweep(A, lr_k, lp_k, binding, mvc, inv2d,
                                   float(min(b_end, mvc[N])))
 
 

@@ -168,3 +168,14 @@ def _largest_feasible_below(a: float, b: float, c: float, y: float) -> float:
     # a > 0: positive outside [r1, r2], so y > r2 and r2 is the answer; a < 0: y in (r1, r2)
     candidate = r2 if a > 0.0 else r1
     return max(candidate, 0.0) if candidate < y else y
+
+
+def binding_lines_reference(A: np.ndarray, lr: np.ndarray, lp: np.ndarray, mvc: np.ndarray,
+                            ) -> np.ndarray:
+    """Numpy form of ``ctc.topp.kernels.binding_lower_lines`` (``lr``, ``lp`` (N, R)
+    the lower lines without the last point, ``mvc`` (N+1,))."""
+    finite = np.isfinite(lp)
+    x_stop = _first_positive_crossing(np.where(finite, A, 1.0), np.where(finite, lr, 0.0),
+                                      np.where(finite, lp, -1.0))
+    return finite & (x_stop**2 < mvc[:-1, None])
+

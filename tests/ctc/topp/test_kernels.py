@@ -17,6 +17,7 @@ from ctc.topp.retiming import (
 )
 from ctc.topp.retiming_reference import (
     backward_sweep_reference,
+    binding_lines_reference,
     forward_sweep_reference,
     pairwise_speed_limit_reference,
 )
@@ -115,3 +116,13 @@ def test_kept_breaks_match_reference_loop(seed: int) -> None:
     breaks = np.cumsum(rng.choice([0.0, 1e-13, 1e-4, 3e-4, 0.01], size=400))
     for tol in (1e-12, 2e-4):
         np.testing.assert_array_equal(_dedupe(breaks, tol), dedupe_reference(breaks, tol))
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_binding_lower_lines_match_reference(seed: int) -> None:
+    """The compiled backward-pass line filter equals the numpy one on random rows."""
+    _, mvc, args = sweep_inputs(random_rows(seed))
+    A, lr, lp = args[0], args[1], args[2]
+    expected = binding_lines_reference(A, lr, lp, mvc)
+    np.testing.assert_array_equal(kernels.binding_lower_lines(A, lr, lp, mvc), expected)
+    assert expected.any() and not expected.all()
