@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from verification.cli.commands._common import positive_int
+from verification.cli.commands._common import add_tolerance_argument, positive_int
 
 HELP = ("verify a trajectory file (exact JSON, CSV samples, UR RTDE log, ROS 2 YAML, ROS bag, "
         "URScript) against a spec")
@@ -31,10 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--topic", metavar="NAME",
                         help="ROS bags: the topic to verify, JointState or JointTrajectory "
                              "(default: the bag's only topic of those types)")
-    parser.add_argument("--tolerance-rel", type=relative_tolerance, default=None, metavar="X",
-                        help="accept a relative slack X (a fraction, e.g. 1e-6) on every "
-                             "limit on top of the spec's absolute tolerance (default: the "
-                             "spec's, strict 0 for the built-in specs)")
+    add_tolerance_argument(parser)
     parser.add_argument("--signal", choices=["target", "actual"], default=None,
                         help="RTDE logs: verify the target (default) or the actual signal")
     parser.add_argument("--waypoints", metavar="table1|FILE.csv",
@@ -46,19 +43,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="write JUnit XML, one testcase per check and joint")
     parser.add_argument("--all", action="store_true",
                         help="print every result, not only the worst joint of each check")
-
-
-def relative_tolerance(text: str) -> float:
-    """argparse type: a fraction in [0, 1)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a fraction in [0, 1), e.g. 1e-6, got "
-                                         f"{text!r}") from None
-    if not 0.0 <= value < 1.0:
-        raise argparse.ArgumentTypeError(f"expected a fraction in [0, 1), e.g. 1e-6, got "
-                                         f"{text!r}")
-    return value
 
 
 def run(args: argparse.Namespace) -> int:
@@ -80,47 +64,16 @@ def _run_one(args: argparse.Namespace) -> int:
     import json
 
     from ctc.core.files import write_text_atomic
-    from ctc.core.spec import load_spec
-    from ctc.core.waypoints import load_waypoints
-    from ctc.errors import InputFileError
+    from verification.batch.files import FileChecker
     from verification.cli.commands._common import require_safe_outputs
-    from verification.errors import VerificationError
-    from verification.inputs.parts import ReadOptions
-    from verification.inputs.readers import RtdeSignal, TrajectoryFormat, open_input
+    from verification.cli.commands._verify_many import file_check_of
     from verification.junit import reports_to_junit_xml
-    from verification.suite import verify
 
     require_safe_outputs({"--json": args.json, "--junit": args.junit},
                          {"trajectory": args.file, "--spec": args.spec,
                           "--waypoints": args.waypoints})
-    spec = load_spec(args.spec).with_overrides(tolerance_rel=args.tolerance_rel)
-    opened = open_input(args.file, TrajectoryFormat(args.file_format))  # read once
-    fmt = opened.format
-    if args.signal is not None and fmt is not TrajectoryFormat.RTDE:
-        raise InputFileError(f"--signal applies to RTDE logs only; this file is read as "
-                             f"{fmt.value}", path=args.file)
-    if args.topic is not None and fmt is not TrajectoryFormat.ROSBAG:
-        raise InputFileError(f"--topic applies to ROS bags only; this file is read as "
-                             f"{fmt.value}", path=args.file)
-    signal = RtdeSignal(args.signal or "target")
-    parts = opened.parts(signal, ReadOptions(topic=args.topic, joint_order=spec.joint_names))
-    del opened  # its text is as large as the file: free it before the checks run
-    waypoints = load_waypoints(args.waypoints) if args.waypoints else None
-    reports = []
-    for part in parts:
-        try:
-            reports.append(verify(part.trajectory, spec, waypoints=waypoints,
-                                  require_rest=args.require_rest))
-        except VerificationError as exc:  # say which file (and message) does not fit
-            where = f"{part.label}: " if part.label else ""
-            raise InputFileError(f"{where}{exc}", path=args.file) from exc
-
-    source: dict[str, object] = {"file": args.file, "format": fmt.value}
-    if fmt is TrajectoryFormat.RTDE:
-        source["signal"] = signal.value
-    topic = parts[0].details.get("topic")
-    if topic is not None:
-        source["topic"] = topic
+    verified = FileChecker(file_check_of(args)).verify_file(args.file, strict_options=True)
+    source, parts, reports = verified.source, verified.parts, verified.reports
     outputs = []
     if args.json:
         outputs.append((args.json, json.dumps(_json_document(source, parts, reports),
@@ -139,19 +92,12 @@ def _run_one(args: argparse.Namespace) -> int:
     return 0 if all(report.passed for report in reports) else 1
 
 
-def _part_dict(part, report) -> dict:
-    return {"label": part.label, "details": dict(part.details), "notes": list(part.notes),
-            **report.to_dict()}
-
-
 def _json_document(source: dict, parts, reports) -> object:
     """One report as before (with the reader's notes); several as a list of messages."""
     from ctc.core.files import to_jsonable
+    from verification.batch.file_results import file_document
 
-    if len(parts) == 1:
-        return to_jsonable({**source, **_part_dict(parts[0], reports[0])})
-    return to_jsonable({**source, "passed": all(r.passed for r in reports),
-                        "messages": [_part_dict(p, r) for p, r in zip(parts, reports)]})
+    return to_jsonable(file_document(source, parts, reports))
 
 
 def _overall_verdict(parts, reports) -> str:
