@@ -61,14 +61,17 @@ def error_outcome(index: int, path: str, status: FileStatus, error: str) -> File
 
 
 def outcome_of_reports(index: int, path: str, source: dict, parts: Sequence[TrajectoryPart],
-                       reports: Sequence[VerificationReport]) -> FileOutcome:
-    """A verified file: PASS or FAIL, its line, JSON entry and testsuite."""
+                       reports: Sequence[VerificationReport], *, with_document: bool = True,
+                       with_junit: bool = True) -> FileOutcome:
+    """A verified file: PASS or FAIL, its line, JSON entry and testsuite (the last two
+    left empty when not asked for)."""
     status = FileStatus.PASS if all(r.passed for r in reports) else FileStatus.FAIL
     labels = [p.label for p in parts]
+    document = (cast(dict, to_jsonable({"status": status.value,
+                                        **file_document(source, parts, reports)}))
+                if with_document else {})
     return FileOutcome(index, path, status, _line(path, source["format"], status, reports),
-                       cast(dict, to_jsonable({"status": status.value,
-                                               **file_document(source, parts, reports)})),
-                       _file_suite(path, reports, labels))
+                       document, _file_suite(path, reports, labels) if with_junit else "")
 
 
 def file_document(source: dict, parts: Sequence[TrajectoryPart],

@@ -83,6 +83,9 @@ class FileCheck:
     """How every file of a batch is read and checked (the ``ctc verify`` options).
 
     ``signal`` applies to RTDE logs and ``topic`` to bags only; the other files ignore them.
+    ``json_entries`` and ``junit_suites``: whether each outcome carries its ``--json`` entry
+    and its JUnit testsuite (building them costs a few percent of a log's check; off when
+    the command writes neither).
     """
 
     spec: str = "table2"
@@ -92,6 +95,8 @@ class FileCheck:
     topic: str | None = None
     waypoints: str | None = None
     require_rest: bool = False
+    json_entries: bool = True
+    junit_suites: bool = True
 
     def build(self) -> FileChecker:
         return FileChecker(self)
@@ -144,7 +149,8 @@ class FileChecker:
             return error_outcome(item.index, item.path, FileStatus.CRASHED,
                                  f"{type(exc).__name__}: {exc}")
         return outcome_of_reports(item.index, item.path, verified.source, verified.parts,
-                                  verified.reports)
+                                  verified.reports, with_document=self.check.json_entries,
+                                  with_junit=self.check.junit_suites)
 
     def verify_file(self, path: str, *, strict_options: bool = False) -> VerifiedFile:
         """Read ``path`` once (``-``, pipes and FIFOs too) and verify every trajectory in it.

@@ -4,10 +4,11 @@
 
 Both engines' workers are started (imports, spec and robot model loaded) before the clock,
 the start-up reported beside the rows; they take turns on rounds of the same files, so a
-shared machine's changing load falls on both alike. Each file's outcome (its line, JSON
-entry and JUnit testsuite) must be the same with 2 workers as with 1: a row whose outcomes
-differ is flagged. The CPU time of the workers is read beside the wall time, so the rows
-say how much of the cores a busy machine gave them.
+shared machine's changing load falls on both alike. As the command without ``--json`` or
+``--junit``, workers build each file's line only; its status and line must be the same
+with 2 workers as with 1: a row whose outcomes differ is flagged. The CPU time of the
+workers is read beside the wall time, so the rows say how much of the cores a busy machine
+gave them.
 """
 
 from __future__ import annotations
@@ -95,8 +96,8 @@ class _Tally:
     outcomes: dict[int, FileOutcome] = field(default_factory=dict)
 
 
-def _comparable(outcome: FileOutcome) -> tuple[str, str, dict, str]:
-    return outcome.status.value, outcome.line, outcome.document, outcome.junit_suite
+def _comparable(outcome: FileOutcome) -> tuple[str, str]:
+    return outcome.status.value, outcome.line
 
 
 def _interleaved(engines: dict[int, LocalEngine], items: list[FileItem]) -> dict[int, _Tally]:
@@ -132,7 +133,8 @@ def batch_verify_speed(session: BenchSession) -> BatchVerifySpeed | None:
         try:
             for jobs in JOBS:
                 engines[jobs] = LocalEngine(jobs)
-                start_up[jobs] = engines[jobs].start(FileCheck(spec=SPEC))
+                start_up[jobs] = engines[jobs].start(FileCheck(spec=SPEC, json_entries=False,
+                                                               junit_suites=False))
             session.say(f"  {count} logs on 1 and 2 workers, in rounds of {ROUND_FILES}")
             measured = _interleaved(engines, items)
         finally:

@@ -14,7 +14,8 @@ from verification.inputs.readers import RtdeSignal, rtde_from_text
 
 # Cells that Python's float() and numpy's parser may read differently, or not at all.
 ODD_CELLS = ("1_0", "0x10", "1e", "+.5", "-0", "1e400", "nan", "inf", "", " 1.5", "1.5 ",
-             "1,5", '"1.5"', "#1", "\u0661", "1.5d3", "Infinity", "5.", ".5e-3", "\t2")
+             "1,5", '"1.5"', "#1", "\u0661", "1.5d3", "Infinity", "5.", ".5e-3", "\t2",
+             "1.5\x00", "\x012", "1.5\x7f")
 # Separators and line breaks that split a line otherwise in str.split, csv and numpy.
 ODD_SEPARATORS = ("  ", "\t", " \t", "\x0c", "\r", "\u2028", "\xa0")
 

@@ -7,9 +7,11 @@ Exit 0 when every file passes, 1 when any violates its spec, 2 when any could no
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import xml.etree.ElementTree as ET
+from collections.abc import Iterable
 
 from verification.batch.file_results import FileOutcome, FileStatus
 from verification.batch.files import FileCheck
@@ -24,14 +26,15 @@ def run_many(args: argparse.Namespace) -> int:
     restore_interrupt()
     require_output_directory(args.json)
     require_output_directory(args.junit)
-    check = file_check_of(args)
+    check = dataclasses.replace(file_check_of(args), json_entries=bool(args.json),
+                                junit_suites=bool(args.junit))
     check.build()  # a bad spec or waypoints file is refused before any worker starts
     items = [FileItem(i, p) for i, p in enumerate(collect_files(list(args.paths)))]
     with make_engine(EngineKind.LOCAL, min(args.jobs, len(items))) as engine:
         engine.start(check)
-        outcomes = sorted(engine.results(items), key=lambda o: o.index)
+        outcomes = print_in_order(engine.results(items))
     summary = summarise(outcomes)
-    sys.stdout.write("".join(f"{o.line}\n" for o in outcomes) + summary_line(summary, args.spec))
+    sys.stdout.write(summary_line(summary, args.spec))
     if args.json:
         document = {"passed": summary["fail"] == 0 and summary["errors"] == 0,
                     "summary": summary, "files": [o.document for o in outcomes]}
@@ -41,6 +44,26 @@ def run_many(args: argparse.Namespace) -> int:
     if summary["errors"]:
         return 2
     return 1 if summary["fail"] else 0
+
+
+def print_in_order(results: Iterable[FileOutcome]) -> list[FileOutcome]:
+    """Every outcome in file order, each line printed as soon as those before it are (the
+    workers finish files out of order)."""
+    outcomes: list[FileOutcome] = []
+    waiting: dict[int, FileOutcome] = {}
+
+    def emit(outcome: FileOutcome) -> None:
+        outcomes.append(outcome)
+        sys.stdout.write(f"{outcome.line}\n")
+
+    for outcome in results:
+        waiting[outcome.index] = outcome
+        while len(outcomes) in waiting:
+            emit(waiting.pop(len(outcomes)))
+        sys.stdout.flush()
+    for index in sorted(waiting):  # none when every file was answered, as engines do
+        emit(waiting[index])
+    return outcomes
 
 
 def file_check_of(args: argparse.Namespace) -> FileCheck:
