@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ctc.core.spec import ConstraintSpec, load_spec
+from ctc.core.trajectory import JointTrajectory
 from ctc.core.waypoints import Waypoints, load_waypoints
 from ctc.errors import InputFileError
 from ur5e.errors import ToolkitError
@@ -181,8 +182,11 @@ class FileChecker:
 
     def _verify_part(self, part: TrajectoryPart, path: str) -> VerificationReport:
         try:
+            # samples need no Drake model (the sampled torque check is vectorised)
+            model = (self._robot_model() if isinstance(part.trajectory, JointTrajectory)
+                     else None)
             return verify(part.trajectory, self.spec, waypoints=self.waypoints,
-                          require_rest=self.check.require_rest, model=self._robot_model())
+                          require_rest=self.check.require_rest, model=model)
         except VerificationError as exc:  # say which file (and message) does not fit
             where = f"{part.label}: " if part.label else ""
             raise InputFileError(f"{where}{exc}", path=path) from exc

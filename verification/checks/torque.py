@@ -13,6 +13,7 @@ derivatives.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -24,6 +25,9 @@ from verification.checks.sampled import sampled_method, sampled_peaks
 from verification.checks.torque_certificate import certify_torque
 from verification.errors import VerificationError
 from verification.inputs.derivatives import SampledKinematics
+
+if TYPE_CHECKING:
+    from ur5e.model import UR5eModel
 
 UNIT = "N m"
 # how close the certified bound on |tau| must come to the worst attained torque, as a
@@ -69,15 +73,14 @@ class TorqueCheck(Check):
                       context: CheckContext) -> list[CheckResult]:
         from ur5e.newton_euler import inverse_dynamics_points
 
-        model = robot_model(context)
+        payload_kg, payload_p_TP_m = _payload(context)
         # the vectorised Newton-Euler recursion: Drake's inverse dynamics to 1e-9 N m (tested),
-        # without one Drake call per sample of a long log
+        # without one Drake call per sample of a long log, nor Drake at all
         tau = inverse_dynamics_points(samples.position_rad, samples.velocity_rad_s,
-                                      samples.acceleration_rad_s2, model.handles.payload_kg,
-                                      model.handles.payload_p_TP_m)
+                                      samples.acceleration_rad_s2, payload_kg, payload_p_TP_m)
         values, times = sampled_peaks(tau, samples.time_s)
         method, details = sampled_method(samples, "velocity", "acceleration")
-        details["payload_kg"] = model.payload_kg
+        details["payload_kg"] = payload_kg
         return bound_results(self.name, context, values, times, _torque_limits(context),
                              context.spec.tolerance.torque_Nm, method, UNIT, details)
 
@@ -89,6 +92,15 @@ def _torque_limits(context: CheckContext) -> np.ndarray:
         raise VerificationError("cannot check torque: the spec sets no torque_max",
                                 name="torque_max")
     return limits
+
+
+def _payload(context: CheckContext) -> tuple[float, tuple[float, float, float]]:
+    """The payload [kg] and where it sits in tool0 [m]: the context's model's, else the
+    spec's at the flange origin (as :func:`robot_model` would build it)."""
+    if context.model is not None:
+        handles = cast("UR5eModel", context.model).handles
+        return handles.payload_kg, handles.payload_p_TP_m
+    return context.spec.payload_kg, (0.0, 0.0, 0.0)
 
 
 def robot_model(context: CheckContext):

@@ -6,10 +6,10 @@ import argparse
 import math
 import signal
 import threading
+from typing import TYPE_CHECKING
 
-from ctc.core.problem import PlanningProblem
-from ctc.core.spec import load_spec
-from ctc.core.waypoints import load_waypoints
+if TYPE_CHECKING:
+    from ctc.core.problem import PlanningProblem
 
 
 def _int_at_least(text: str, minimum: int) -> int:
@@ -138,6 +138,12 @@ def add_problem_arguments(parser: argparse.ArgumentParser) -> None:
 
 def problem_from_args(args: argparse.Namespace) -> PlanningProblem:
     """The planning problem the problem arguments describe."""
+    # imported here: the problem's path module loads scipy, which every other command
+    # (``ctc verify`` on a log first) would pay for at start-up
+    from ctc.core.problem import PlanningProblem
+    from ctc.core.spec import load_spec
+    from ctc.core.waypoints import load_waypoints
+
     spec = load_spec(args.spec).with_overrides(payload_kg=args.payload,
                                                 jerk_max_rad_s3=args.jerk_max)
     return PlanningProblem(load_waypoints(args.waypoints), spec)
