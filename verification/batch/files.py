@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ctc.core.spec import ConstraintSpec, load_spec
+from ctc.core.trajectory import JointTrajectory
 from ctc.core.waypoints import Waypoints, load_waypoints
 from ctc.errors import InputFileError
 from ur5e.errors import ToolkitError
@@ -83,6 +84,9 @@ class FileCheck:
     """How every file of a batch is read and checked (the ``ctc verify`` options).
 
     ``signal`` applies to RTDE logs and ``topic`` to bags only; the other files ignore them.
+    ``json_entries`` and ``junit_suites``: whether each outcome carries its ``--json`` entry
+    and its JUnit testsuite (building them costs a few percent of a log's check; off when
+    the command writes neither).
     """
 
     spec: str = "table2"
@@ -92,6 +96,8 @@ class FileCheck:
     topic: str | None = None
     waypoints: str | None = None
     require_rest: bool = False
+    json_entries: bool = True
+    junit_suites: bool = True
 
     def build(self) -> FileChecker:
         return FileChecker(self)
@@ -144,7 +150,8 @@ class FileChecker:
             return error_outcome(item.index, item.path, FileStatus.CRASHED,
                                  f"{type(exc).__name__}: {exc}")
         return outcome_of_reports(item.index, item.path, verified.source, verified.parts,
-                                  verified.reports)
+                                  verified.reports, with_document=self.check.json_entries,
+                                  with_junit=self.check.junit_suites)
 
     def verify_file(self, path: str, *, strict_options: bool = False) -> VerifiedFile:
         """Read ``path`` once (``-``, pipes and FIFOs too) and verify every trajectory in it.
@@ -175,8 +182,11 @@ class FileChecker:
 
     def _verify_part(self, part: TrajectoryPart, path: str) -> VerificationReport:
         try:
+            # samples need no Drake model (the sampled torque check is vectorised)
+            model = (self._robot_model() if isinstance(part.trajectory, JointTrajectory)
+                     else None)
             return verify(part.trajectory, self.spec, waypoints=self.waypoints,
-                          require_rest=self.check.require_rest, model=self._robot_model())
+                          require_rest=self.check.require_rest, model=model)
         except VerificationError as exc:  # say which file (and message) does not fit
             where = f"{part.label}: " if part.label else ""
             raise InputFileError(f"{where}{exc}", path=path) from exc
