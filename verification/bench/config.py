@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 from ctc.core.validate import Rule, check_fields, require
 from ctc.planners.base import PlannerKind
+from verification.bench.problems import RANDOM_TASK_SEED
+from verification.bench.sections import ALL_SECTIONS, BenchSection
 
 PLANNER_KINDS = (PlannerKind.TRADITIONAL, PlannerKind.IMPROVED, PlannerKind.DRAKE,
                  PlannerKind.TOPPRA)
@@ -25,6 +27,7 @@ MIN_WAYPOINT_COUNT = 2
 MIN_GRID_INTERVALS = 10
 
 
+
 @dataclass(frozen=True)
 class BenchConfig:
     """How much to measure; ``label`` names the preset (``full`` or ``quick``).
@@ -35,7 +38,8 @@ class BenchConfig:
     waypoint counts and grid intervals; ``verify_samples`` x 6 joints and
     ``verify_segments`` size the verification speed cases; ``campaign_tasks`` the campaign
     rows' size (none in ``quick``: spawning workers and Ray take longer than the rest of a
-    quick run).
+    quick run); ``random_seed`` the first random task's seed; ``sections`` the parts
+    measured (every one by default).
     """
 
     label: str = "full"
@@ -54,8 +58,14 @@ class BenchConfig:
     # the campaign rows: tasks per run (0: none) and whether Ray runs beside local workers
     campaign_tasks: int = 100
     campaign_ray: bool = True
+    random_seed: int = RANDOM_TASK_SEED
+    sections: frozenset[BenchSection] = ALL_SECTIONS
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "sections", frozenset(self.sections))
+        require(all(isinstance(s, BenchSection) for s in self.sections), self, "sections",
+                "a set of BenchSection")
+        check_fields(self, Rule.INTEGER_AT_LEAST, "random_seed", minimum=0)
         check_fields(self, Rule.INTEGER_AT_LEAST, "table1_repeats", "random_repeats",
                      "single_repeats", "ruckig_repeats", "scaling_repeats", "verify_repeats",
                      "verify_samples", "verify_segments", minimum=1)
@@ -78,8 +88,14 @@ class BenchConfig:
                    scaling_repeats=1, verify_samples=10_000, verify_segments=1_000,
                    verify_repeats=1, campaign_tasks=0)
 
+    def measures(self, section: BenchSection) -> bool:
+        """Whether this run measures ``section``."""
+        return section in self.sections
+
     def to_dict(self) -> dict:
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in vars(self).items()}
+        out = {k: list(v) if isinstance(v, tuple) else v for k, v in vars(self).items()}
+        out["sections"] = [s.value for s in BenchSection if s in self.sections]
+        return out
 
 
 __all__ = [

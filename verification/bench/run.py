@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 from ctc.warmup import warm_up
 from verification.bench.campaign_speed import CampaignSpeed, campaign_speed
-from verification.bench.config import BenchConfig
+from verification.bench.config import BenchConfig, BenchSection
 from verification.bench.environment import Environment, environment, package_version
 from verification.bench.problems import ProblemGroup, random_tasks, single_moves, table1_problems
 from verification.bench.records import PlannerRun, ProblemRecord, to_jsonable_dict
@@ -121,19 +121,34 @@ def _problem_records(session: BenchSession) -> list[ProblemRecord]:
     """Table 1 under every scenario, the random tasks and the single moves."""
     config = session.config
     problems: list[ProblemRecord] = []
-    session.section("Table 1 problems")
-    for bp in table1_problems():
-        session.say(f"  {bp.name}")
-        problems.append(run_problem(session, bp, config.table1_repeats))
-    session.section("random tasks")
-    for bp in random_tasks(config.random_tasks):
-        session.say(f"  {bp.name} ({bp.description})")
-        problems.append(run_problem(session, bp, config.random_repeats))
-    session.section("single moves")
-    for bp in single_moves(config.single_moves):
-        session.say(f"  {bp.name}")
-        problems.append(run_problem(session, bp, config.single_repeats))
+    if config.measures(BenchSection.TABLE1):
+        session.section("Table 1 problems")
+        for bp in table1_problems():
+            session.say(f"  {bp.name}")
+            problems.append(run_problem(session, bp, config.table1_repeats))
+    if config.measures(BenchSection.RANDOM_TASKS):
+        session.section("random tasks")
+        for bp in random_tasks(config.random_tasks, config.random_seed):
+            session.say(f"  {bp.name} ({bp.description})")
+            problems.append(run_problem(session, bp, config.random_repeats))
+    if config.measures(BenchSection.SINGLE_MOVES):
+        session.section("single moves")
+        for bp in single_moves(config.single_moves):
+            session.say(f"  {bp.name}")
+            problems.append(run_problem(session, bp, config.single_repeats))
     return problems
+
+
+def _scaling(session: BenchSession) -> tuple[ScalingSeries, ...]:
+    """The scaling sweeps this run measures (in waypoints, in grid intervals)."""
+    scaling: tuple[ScalingSeries, ...] = ()
+    if session.config.measures(BenchSection.WAYPOINT_SCALING):
+        session.section("scaling in waypoints")
+        scaling += waypoint_sweep(session)
+    if session.config.measures(BenchSection.GRID_SCALING):
+        session.section("scaling in grid intervals")
+        scaling += grid_sweep(session)
+    return scaling
 
 
 def run_bench(config: BenchConfig | None = None,
@@ -147,14 +162,15 @@ def run_bench(config: BenchConfig | None = None,
     warm = warm_up()
     session.say(f"  kernels warmed up in {sum(warm.values()):.3f} s")
     problems = _problem_records(session)
-    session.section("scaling in waypoints")
-    scaling = waypoint_sweep(session)
-    session.section("scaling in grid intervals")
-    scaling += grid_sweep(session)
-    session.section("verification speed")
-    speed = verification_speed(session)
-    session.section("campaign throughput")
-    campaign = campaign_speed(session)
+    scaling = _scaling(session)
+    speed: tuple[VerifySpeedCase, ...] = ()
+    if config.measures(BenchSection.VERIFY_SPEED):
+        session.section("verification speed")
+        speed = verification_speed(session)
+    campaign = None
+    if config.measures(BenchSection.CAMPAIGN):
+        session.section("campaign throughput")
+        campaign = campaign_speed(session)
     session.section("end")
     return BenchResult(config, env, dict(session.load_average), tuple(problems), scaling,
                        speed, _ruckig_status(session), session.elapsed_s(), campaign,
