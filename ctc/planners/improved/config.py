@@ -31,7 +31,9 @@ class ImprovedCtcConfig:
     ``torque_utilisation`` plans torque slightly inside the limit because torque is
     enforced at grid points, not between them. ``local_repair_rounds`` bounds the local
     tightenings of a piece between rests where its smoothing overshoots
-    (:mod:`ctc.planners.improved.local_repair`; 0 leaves every overshoot to the time scale).
+    (:mod:`ctc.planners.improved.local_repair`; 0 leaves every overshoot to the time scale);
+    before them, ``grid_refinement_rounds`` bisect the grid where the composed law overshoots
+    by more than the smoothing does (:mod:`ctc.planners.improved.grid_refinement`).
     """
 
     swarm: SwarmConfig = field(default_factory=SwarmConfig)
@@ -45,6 +47,7 @@ class ImprovedCtcConfig:
     knot_spacing_s: float = 0.004
     torque_utilisation: float = 0.995
     repair_rounds: int = 3
+    grid_refinement_rounds: int = 3
     local_repair_rounds: int = 1
     torque_dense_from: float = 0.8
 
@@ -59,12 +62,14 @@ class ImprovedCtcConfig:
         a trajectory that breaks a limit); its plans are a little longer.
         """
         return cls(swarm=SwarmConfig(particles=6, iterations=4), grid_intervals=60,
-                   selection_grid_intervals=16, knot_spacing_s=0.008, local_repair_rounds=0)
+                   selection_grid_intervals=16, knot_spacing_s=0.008, local_repair_rounds=0,
+                   grid_refinement_rounds=0)
 
     def __post_init__(self) -> None:
         check_type(self, "swarm", SwarmConfig)
         check_type(self, "objective", ReferenceObjective)
         check_fields(self, Rule.INTEGER_AT_LEAST, "grid_intervals", minimum=10)
-        check_fields(self, Rule.INTEGER_AT_LEAST, "local_repair_rounds", minimum=0)
+        check_fields(self, Rule.INTEGER_AT_LEAST, "local_repair_rounds",
+                     "grid_refinement_rounds", minimum=0)
         check_range(self, "torque_utilisation", 0.0, 1.0, low_open=True)
         check_fields(self, Rule.POSITIVE, "smoothing_window_s", "knot_spacing_s")

@@ -63,10 +63,13 @@ def _grid_factors(trajectory: JointTrajectory, retimed: Retimed, slowdown: np.nd
 
 
 def locally_tightened(trajectory: JointTrajectory, retimed: Retimed,
-                      spec: ConstraintSpec) -> PathRows | None:
+                      spec: ConstraintSpec,
+                      slowdowns: tuple[np.ndarray, np.ndarray] | None = None
+                      ) -> PathRows | None:
     """The retimed piece's rows tightened where ``trajectory`` (its composition, not time
-    scaled) overshoots velocity or acceleration; None when nothing overshoots."""
-    velocity, acceleration = segment_slowdowns(trajectory, spec)
+    scaled) overshoots velocity or acceleration; None when nothing overshoots.
+    ``slowdowns`` are the trajectory's :func:`segment_slowdowns` when already known."""
+    velocity, acceleration = slowdowns or segment_slowdowns(trajectory, spec)
     if max(float(np.max(velocity)), float(np.max(acceleration))) <= 1.0:
         return None
     n = spec.num_joints

@@ -19,11 +19,17 @@ from ctc.core.spec import ConstraintSpec
 from ctc.core.trajectory import JointTrajectory
 from ctc.errors import PlanningError
 from ctc.planners.base import PlanStatus
+from ctc.planners.improved.grid_refinement import refined_grid
 from ctc.planners.improved.grid_retiming import GridRetimer
 from ctc.planners.improved.limits import tightened
-from ctc.planners.improved.local_repair import locally_tightened
+from ctc.planners.improved.local_repair import locally_tightened, segment_slowdowns
 from ctc.planners.improved.path_range import check_path_range
-from ctc.planners.improved.retimed import Retimed, retime_path, retimed_on_rows
+from ctc.planners.improved.retimed import (
+    Retimed,
+    retime_path,
+    retimed_on_grid,
+    retimed_on_rows,
+)
 from ctc.planners.improved.scales import critical_scales
 from ctc.topp.smoothing import compose_quintic, crossing_times
 from ur5e.model import UR5eModel
@@ -101,23 +107,45 @@ def _scaled_to_limits(retimer: GridRetimer, path: JointPath, boundary: dict[str,
 def _locally_repaired(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
                       spec: ConstraintSpec, model: UR5eModel | None
                       ) -> tuple[_Attempt, int]:
-    """Up to ``local_repair_rounds`` local tightenings
-    (:mod:`ctc.planners.improved.local_repair`) while each makes the piece, played at its
-    critical scale, shorter; with their count."""
+    """Up to ``grid_refinement_rounds`` local grid refinements
+    (:mod:`ctc.planners.improved.grid_refinement`), then up to ``local_repair_rounds``
+    local tightenings (:mod:`ctc.planners.improved.local_repair`), each kept while it makes
+    the piece, played at its critical scale, shorter; with their count."""
     rounds = 0
+    # the current attempt's per-segment slow-downs, once known (refinement and tightening
+    # measure the same composition)
+    slowdowns = None
+    for _ in range(retimer.config.grid_refinement_rounds):
+        if attempt.factor <= 1.0 + LOCAL_REPAIR_FROM:
+            break
+        slowdowns = segment_slowdowns(attempt.trajectory, spec)
+        sigma = refined_grid(attempt.trajectory, attempt.retimed, spec, slowdowns)
+        if sigma is None:
+            break
+        retried = _measured(retimer, path, retimed_on_grid(retimer, attempt.retimed, sigma,
+                                                           spec, model), spec, model)
+        if not _shorter(retried, attempt):
+            break
+        attempt, rounds, slowdowns = retried, rounds + 1, None
     for _ in range(retimer.config.local_repair_rounds):
         if attempt.factor <= 1.0 + LOCAL_REPAIR_FROM:
             break
-        rows = locally_tightened(attempt.trajectory, attempt.retimed, spec)
+        rows = locally_tightened(attempt.trajectory, attempt.retimed, spec, slowdowns)
+        slowdowns = None
         if rows is None:
             break
         retried = _measured(retimer, path, retimed_on_rows(retimer, attempt.retimed, rows),
                             spec, model)
-        if retried.factor * retried.trajectory.duration_s >= \
-                attempt.factor * attempt.trajectory.duration_s:
+        if not _shorter(retried, attempt):
             break
         attempt, rounds = retried, rounds + 1
     return attempt, rounds
+
+
+def _shorter(retried: _Attempt, attempt: _Attempt) -> bool:
+    """Whether ``retried``, played at its critical scale, is shorter than ``attempt``."""
+    return retried.factor * retried.trajectory.duration_s < \
+        attempt.factor * attempt.trajectory.duration_s
 
 
 def _repaired(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],

@@ -136,3 +136,10 @@ def retimed_on_rows(retimer: GridRetimer, retimed: Retimed, rows: PathRows) -> R
     grid = retimer.solve(prepared)
     law = box_filtered(time_law_from_grid(grid), retimed.window_s)
     return Retimed(retimed.arc, law, rows, grid, retimed.window_s, 0)
+
+
+def retimed_on_grid(retimer: GridRetimer, retimed: Retimed, sigma: np.ndarray,
+                    spec: ConstraintSpec, model: UR5eModel | None) -> Retimed:
+    """A piece between rests retimed again on the grid ``sigma`` (K,) [rad of arc length]
+    under ``spec``'s rows there, smoothed with the same window."""
+    return retimed_on_rows(retimer, retimed, retimer.rows_on(retimed.arc, sigma, spec, model))
