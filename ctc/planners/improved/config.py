@@ -32,8 +32,9 @@ class ImprovedCtcConfig:
     enforced at grid points, not between them. ``local_repair_rounds`` bounds the local
     tightenings of a piece between rests where its smoothing overshoots
     (:mod:`ctc.planners.improved.local_repair`; 0 leaves every overshoot to the time scale);
-    before them, ``grid_refinement_rounds`` bisect the grid where the composed law overshoots
-    by more than the smoothing does (:mod:`ctc.planners.improved.grid_refinement`).
+    before them, up to ``grid_refinement_rounds`` refine the grid where the composed law
+    overshoots, while its critical scale exceeds 1 + ``grid_refinement_from``
+    (:mod:`ctc.planners.improved.grid_refinement`).
     """
 
     swarm: SwarmConfig = field(default_factory=SwarmConfig)
@@ -47,7 +48,8 @@ class ImprovedCtcConfig:
     knot_spacing_s: float = 0.004
     torque_utilisation: float = 0.995
     repair_rounds: int = 3
-    grid_refinement_rounds: int = 3
+    grid_refinement_rounds: int = 1
+    grid_refinement_from: float = 5e-3
     local_repair_rounds: int = 1
     torque_dense_from: float = 0.8
 
@@ -72,4 +74,5 @@ class ImprovedCtcConfig:
         check_fields(self, Rule.INTEGER_AT_LEAST, "local_repair_rounds",
                      "grid_refinement_rounds", minimum=0)
         check_range(self, "torque_utilisation", 0.0, 1.0, low_open=True)
-        check_fields(self, Rule.POSITIVE, "smoothing_window_s", "knot_spacing_s")
+        check_fields(self, Rule.POSITIVE, "smoothing_window_s", "knot_spacing_s",
+                     "grid_refinement_from")

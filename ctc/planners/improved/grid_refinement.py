@@ -23,27 +23,26 @@ from ctc.planners.improved.retimed import Retimed
 
 # Each interval an overshooting stretch covers is split into pieces enough to bring the
 # stretch's overshoot (first order in the interval: the law's sigma_ddot is constant on
-# it) down to about this fraction, at most MAX_SPLIT pieces; an overshoot below it is left
-# to the tightening and the time scale (the smoothing's own is a few 1e-4).
-REFINE_TO = 5e-3
-MAX_SPLIT = 8
+# it) down to about ``refine_to`` (the smoothing's own overshoot is a few 1e-4), at most
+# this many pieces.
+MAX_SPLIT = 16
 # No refinement that would take the grid past this many times its points.
 MAX_GROWTH = 4.0
 
 
 def refined_grid(trajectory: JointTrajectory, retimed: Retimed, spec: ConstraintSpec,
-                 slowdowns: tuple[np.ndarray, np.ndarray] | None = None
-                 ) -> np.ndarray | None:
+                 slowdowns: tuple[np.ndarray, np.ndarray] | None = None,
+                 refine_to: float = 5e-3) -> np.ndarray | None:
     """The retimed piece's grid (K,) with every interval that an overshooting stretch of
     ``trajectory`` (its composition, not time scaled) covers in arc length, widened by one
     averaging window on both sides (the filter's reach), split evenly into
-    ceil(overshoot / :data:`REFINE_TO`) pieces (at most :data:`MAX_SPLIT`); None when
-    nothing overshoots by more than :data:`REFINE_TO` or the grid would grow past
+    ceil(overshoot / ``refine_to``) pieces (at most :data:`MAX_SPLIT`); None when
+    nothing overshoots by more than ``refine_to`` or the grid would grow past
     :data:`MAX_GROWTH` times its points. ``slowdowns`` are the trajectory's
     :func:`segment_slowdowns` when already known."""
     velocity, acceleration = slowdowns or segment_slowdowns(trajectory, spec)
     slowdown = np.maximum(velocity, acceleration)
-    bad = np.flatnonzero(slowdown > 1.0 + REFINE_TO)
+    bad = np.flatnonzero(slowdown > 1.0 + refine_to)
     if bad.size == 0:
         return None
     s = retimed.rows.s
@@ -53,7 +52,7 @@ def refined_grid(trajectory: JointTrajectory, retimed: Retimed, spec: Constraint
     pieces = np.ones(s.size - 1, dtype=int)
     for a, b, f in zip(lo, hi, slowdown[bad]):
         covered = (s[1:] >= a) & (s[:-1] <= b)
-        split = min(MAX_SPLIT, int(np.ceil((f - 1.0) / REFINE_TO)))
+        split = min(MAX_SPLIT, int(np.ceil((f - 1.0) / refine_to)))
         pieces[covered] = np.maximum(pieces[covered], split)
     added = int(np.sum(pieces - 1))
     if added == 0 or s.size + added > MAX_GROWTH * s.size:

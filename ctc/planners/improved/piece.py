@@ -116,10 +116,11 @@ def _locally_repaired(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
     # measure the same composition)
     slowdowns = None
     for _ in range(retimer.config.grid_refinement_rounds):
-        if attempt.factor <= 1.0 + LOCAL_REPAIR_FROM:
+        if attempt.factor <= 1.0 + retimer.config.grid_refinement_from:
             break
         slowdowns = segment_slowdowns(attempt.trajectory, spec)
-        sigma = refined_grid(attempt.trajectory, attempt.retimed, spec, slowdowns)
+        sigma = refined_grid(attempt.trajectory, attempt.retimed, spec, slowdowns,
+                             retimer.config.grid_refinement_from)
         if sigma is None:
             break
         retried = _measured(retimer, path, retimed_on_grid(retimer, attempt.retimed, sigma,
