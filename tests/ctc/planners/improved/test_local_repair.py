@@ -2,35 +2,18 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
-from ctc.core.path import SplineBoundary, SplineKnots, knot_positions, spline_path
-from ctc.core.spec import builtin_spec
-from ctc.planners.improved.candidates import regular_ended
-from ctc.planners.improved.config import ImprovedCtcConfig
-from ctc.planners.improved.grid_retiming import GridRetimer
 from ctc.planners.improved.local_repair import locally_tightened, segment_slowdowns
 from ctc.planners.improved.piece import _attempt, plan_piece
 from ctc.planners.improved.search import REST_BOUNDARY
+from tests.helpers.curved_piece import curved_piece
 from verification.suite import verify
-
-
-def _curved_piece():
-    """A regular-ended clamped spline through seeded waypoints (the path bends at speed)."""
-    spec = replace(builtin_spec("table2"), torque_max_Nm=None, name="table2-kinematic")
-    rng = np.random.default_rng(34)
-    lo, hi = spec.position_min_rad, spec.position_max_rad
-    q = lo + (hi - lo) * rng.uniform(0.2, 0.8, (6, 6))
-    path = regular_ended(spline_path(q, SplineBoundary.CLAMPED,
-                                     knot_positions(q, SplineKnots.UNIFORM)))
-    return spec, path, GridRetimer(ImprovedCtcConfig(), "improved")
 
 
 def test_rows_are_tightened_only_where_the_composition_overshoots():
     """Rows outside the overshooting stretches are untouched, the others only tightened."""
-    spec, path, retimer = _curved_piece()
+    spec, path, retimer = curved_piece()
     first = _attempt(retimer, path, dict(REST_BOUNDARY), spec, spec, None)
     velocity, acceleration = segment_slowdowns(first.trajectory, spec)
     assert max(velocity.max(), acceleration.max()) > 1.0, "the case must overshoot"
@@ -47,7 +30,7 @@ def test_rows_are_tightened_only_where_the_composition_overshoots():
 def test_local_repair_never_lengthens_the_piece_and_keeps_every_limit():
     """The repaired piece is no longer than the first retiming played at its critical scale,
     and passes exact verification."""
-    spec, path, retimer = _curved_piece()
+    spec, path, retimer = curved_piece()
     first = _attempt(retimer, path, dict(REST_BOUNDARY), spec, spec, None)
     piece = plan_piece(retimer, path, dict(REST_BOUNDARY), spec, None)
     assert piece.trajectory.duration_s <= first.factor * first.trajectory.duration_s
