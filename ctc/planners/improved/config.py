@@ -34,13 +34,16 @@ class ImprovedCtcConfig:
     (:mod:`ctc.planners.improved.local_repair`; 0 leaves every overshoot to the time scale);
     before them, up to ``grid_refinement_rounds`` refine the grid where the composed law
     overshoots, while its critical scale exceeds 1 + ``grid_refinement_from``
-    (:mod:`ctc.planners.improved.grid_refinement`).
+    (:mod:`ctc.planners.improved.grid_refinement`). The reference candidates within
+    ``finalist_slack`` (a fraction) of the best on the ``selection_grid_intervals`` grid are
+    judged again on the planning grid (0: the coarse best is taken).
     """
 
     swarm: SwarmConfig = field(default_factory=SwarmConfig)
     objective: ReferenceObjective = ReferenceObjective.PATH_TIME
     grid_intervals: int = 200
     selection_grid_intervals: int = 40
+    finalist_slack: float = 0.02
     grid_turn_rad: float = 0.02
     jerk_curvature_share: float = 0.5
     samples_per_segment: int = 16
@@ -50,7 +53,7 @@ class ImprovedCtcConfig:
     repair_rounds: int = 3
     grid_refinement_rounds: int = 1
     grid_refinement_from: float = 5e-3
-    local_repair_rounds: int = 1
+    local_repair_rounds: int = 2
     torque_dense_from: float = 0.8
 
     @classmethod
@@ -65,12 +68,13 @@ class ImprovedCtcConfig:
         """
         return cls(swarm=SwarmConfig(particles=6, iterations=4), grid_intervals=60,
                    selection_grid_intervals=16, knot_spacing_s=0.008, local_repair_rounds=0,
-                   grid_refinement_rounds=0)
+                   grid_refinement_rounds=0, finalist_slack=0.0)
 
     def __post_init__(self) -> None:
         check_type(self, "swarm", SwarmConfig)
         check_type(self, "objective", ReferenceObjective)
         check_fields(self, Rule.INTEGER_AT_LEAST, "grid_intervals", minimum=10)
+        check_range(self, "finalist_slack", 0.0, 1.0)
         check_fields(self, Rule.INTEGER_AT_LEAST, "local_repair_rounds",
                      "grid_refinement_rounds", minimum=0)
         check_range(self, "torque_utilisation", 0.0, 1.0, low_open=True)

@@ -22,7 +22,7 @@ from ctc.planners.base import PlanStatus
 from ctc.planners.improved.grid_refinement import refined_grid
 from ctc.planners.improved.grid_retiming import GridRetimer
 from ctc.planners.improved.limits import tightened
-from ctc.planners.improved.local_repair import locally_tightened, segment_slowdowns
+from ctc.planners.improved.local_repair import locally_tightened
 from ctc.planners.improved.path_range import check_path_range
 from ctc.planners.improved.retimed import (
     Retimed,
@@ -110,29 +110,48 @@ def _locally_repaired(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
     """Up to ``grid_refinement_rounds`` local grid refinements
     (:mod:`ctc.planners.improved.grid_refinement`), then up to ``local_repair_rounds``
     local tightenings (:mod:`ctc.planners.improved.local_repair`), each kept while it makes
-    the piece, played at its critical scale, shorter; with their count."""
+    the piece, played at its critical scale, shorter; with their count. When no tightening
+    helps the refined piece, the unrefined one is tightened too and the shorter kept (a
+    finer grid can resolve the law's switches more sharply, so its smoothing overshoots
+    where the tightening cannot follow)."""
+    refined, refinements = _refined(retimer, path, attempt, spec, model)
+    best, tightenings = _tightened(retimer, path, refined, spec, model)
+    if refinements and not tightenings and best.factor > 1.0 + LOCAL_REPAIR_FROM:
+        other, rounds = _tightened(retimer, path, attempt, spec, model)
+        if rounds and _shorter(other, best):
+            return other, rounds
+    return best, refinements + tightenings
+
+
+def _refined(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
+             spec: ConstraintSpec, model: UR5eModel | None) -> tuple[_Attempt, int]:
+    """Grid refinements while the overshoot is above ``grid_refinement_from`` and each
+    shortens the piece; with their count."""
     rounds = 0
-    # the current attempt's per-segment slow-downs, once known (refinement and tightening
-    # measure the same composition)
-    slowdowns = None
+    threshold = retimer.config.grid_refinement_from
     for _ in range(retimer.config.grid_refinement_rounds):
-        if attempt.factor <= 1.0 + retimer.config.grid_refinement_from:
+        if attempt.factor <= 1.0 + threshold:
             break
-        slowdowns = segment_slowdowns(attempt.trajectory, spec)
-        sigma = refined_grid(attempt.trajectory, attempt.retimed, spec, slowdowns,
-                             retimer.config.grid_refinement_from)
+        sigma = refined_grid(attempt.trajectory, attempt.retimed, spec, refine_to=threshold)
         if sigma is None:
             break
         retried = _measured(retimer, path, retimed_on_grid(retimer, attempt.retimed, sigma,
                                                            spec, model), spec, model)
         if not _shorter(retried, attempt):
             break
-        attempt, rounds, slowdowns = retried, rounds + 1, None
+        attempt, rounds = retried, rounds + 1
+    return attempt, rounds
+
+
+def _tightened(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
+               spec: ConstraintSpec, model: UR5eModel | None) -> tuple[_Attempt, int]:
+    """Local tightenings while the overshoot is above :data:`LOCAL_REPAIR_FROM` and each
+    shortens the piece; with their count."""
+    rounds = 0
     for _ in range(retimer.config.local_repair_rounds):
         if attempt.factor <= 1.0 + LOCAL_REPAIR_FROM:
             break
-        rows = locally_tightened(attempt.trajectory, attempt.retimed, spec, slowdowns)
-        slowdowns = None
+        rows = locally_tightened(attempt.trajectory, attempt.retimed, spec)
         if rows is None:
             break
         retried = _measured(retimer, path, retimed_on_rows(retimer, attempt.retimed, rows),

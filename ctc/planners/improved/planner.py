@@ -174,7 +174,8 @@ class ImprovedCtcPlanner(Planner):
             "reference_candidates": {
                 c.label: {"critical_duration_s": c.critical_duration_s,
                           "coarse_retimed_s": c.retimed_duration_s,
-                          "every_limit": c.torque_judged}
+                          "every_limit": c.torque_judged,
+                          "fine_retimed_s": c.fine_duration_s}
                 for c in search.candidates},
             "qpso_history_s": search.swarm.history.tolist(),
             "qpso_evaluations": search.swarm.evaluations,

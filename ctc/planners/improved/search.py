@@ -57,6 +57,8 @@ class ReferenceCandidate:
     retimed_duration_s: float
     path: JointPath | None = None  # a spline's own path between rests (else the reference)
     torque_judged: bool = True  # False: the duration is kinematic only, a lower bound
+    # a finalist's duration on the planning grid, every limit, smoothing included [s]
+    fine_duration_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -172,8 +174,61 @@ def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: Improved
             None, straight.durations_s, straight.interior_velocities_rad_s)))
     candidates = _with_torque(candidates, model, lambda c: judge_with_torque(
         retimer, task, c, spec, model))
-    chosen = min(candidates, key=lambda c: c.retimed_duration_s)
-    return ReferenceSearch(chosen, tuple(candidates), result)
+    candidates = _finalists_judged(candidates, config.finalist_slack, lambda c: fine_duration(
+        retimer, task, c, spec, model))
+    return ReferenceSearch(min(candidates, key=_rank), tuple(candidates), result)
+
+
+def _rank(candidate: ReferenceCandidate) -> tuple[float, float]:
+    """Finalists by their planning-grid duration first, then everyone by the coarse one."""
+    fine = candidate.fine_duration_s
+    return (float("inf") if fine is None else fine, candidate.retimed_duration_s)
+
+
+def _finalists_judged(candidates: list[ReferenceCandidate], slack: float,
+                      fine: Callable[[ReferenceCandidate], float]
+                      ) -> list[ReferenceCandidate]:
+    """The candidates, those within ``slack`` of the best coarse duration (the finalists)
+    with their duration on the planning grid.
+
+    The coarse selection grid's error differs from path to path (a few percent on a path
+    that bends at speed), so near-ties on it are settled on the grid the plan is made on.
+    """
+    best = min(c.retimed_duration_s for c in candidates)
+    if slack <= 0.0 or not np.isfinite(best):
+        return candidates
+    out: list[ReferenceCandidate] = []
+    for c in candidates:
+        if c.retimed_duration_s <= best * (1.0 + slack):
+            # a seed the swarm did not improve on is the same reference: judged once
+            same = next((d for d in out if d.fine_duration_s is not None and _same(c, d)), None)
+            c = replace(c, fine_duration_s=fine(c) if same is None else same.fine_duration_s)
+        out.append(c)
+    return out
+
+
+def _same(a: ReferenceCandidate, b: ReferenceCandidate) -> bool:
+    """Whether two candidates are the same reference (or the same spline path)."""
+    if a.path is not None or b.path is not None:
+        return a.path is b.path
+    return bool(np.array_equal(a.durations_s, b.durations_s)
+                and np.array_equal(a.interior_velocities_rad_s, b.interior_velocities_rad_s))
+
+
+def fine_duration(retimer: GridRetimer, task: ReferenceTask, candidate: ReferenceCandidate,
+                  spec: ConstraintSpec, model: UR5eModel | None) -> float:
+    """A candidate's time-optimal duration [s] on the planning grid under every limit
+    (torque with ``model``), plus the smoothing window each of its pieces between stops
+    adds (the averaged law of a piece lasts one window longer)."""
+    intervals = retimer.config.grid_intervals
+    window = retimer.config.smoothing_window_s
+    if candidate.path is not None:
+        return path_duration(retimer, candidate.path, REST_BOUNDARY, spec, model,
+                             intervals) + window
+    pieces = split_at_stops(task, candidate.durations_s, candidate.interior_velocities_rad_s)
+    return coarse_duration(retimer, task, candidate.durations_s,
+                           candidate.interior_velocities_rad_s, spec, model,
+                           intervals) + window * len(pieces)
 
 
 def judge_with_torque(retimer: GridRetimer, task: ReferenceTask, candidate: ReferenceCandidate,
@@ -243,26 +298,28 @@ def _candidates(labelled: dict[str, np.ndarray], box: SearchBox, objective: Obje
 
 def coarse_duration(retimer: GridRetimer, task: ReferenceTask, durations: np.ndarray,
                     interior_velocities: np.ndarray, spec: ConstraintSpec,
-                    model: UR5eModel | None = None) -> float:
-    """Time-optimal duration of a reference's path on the coarse grid, every limit of
-    ``spec`` (torque with ``model``); infinite when a piece leaves the position range or
-    cannot be retimed."""
+                    model: UR5eModel | None = None, intervals: int | None = None) -> float:
+    """Time-optimal duration of a reference's path on the coarse grid (``intervals``, by
+    default the selection grid), every limit of ``spec`` (torque with ``model``);
+    infinite when a piece leaves the position range or cannot be retimed."""
     total = 0.0
     for sub, d, v in split_at_stops(task, durations, interior_velocities):
         path, boundary = reference_path(sub, d, v)
-        total += path_duration(retimer, path, boundary, spec, model)
+        total += path_duration(retimer, path, boundary, spec, model, intervals)
     return total
 
 
 def path_duration(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
-                  spec: ConstraintSpec, model: UR5eModel | None) -> float:
-    """Time-optimal duration [s] of one path on the coarse grid under every limit (inf
-    when it leaves the position range or cannot be retimed)."""
+                  spec: ConstraintSpec, model: UR5eModel | None,
+                  intervals: int | None = None) -> float:
+    """Time-optimal duration [s] of one path on the coarse grid (``intervals``, by default
+    the selection grid) under every limit (inf when it leaves the position range or
+    cannot be retimed)."""
     if path_range_excess(path, spec) > spec.tolerance.position_rad:
         return float("inf")
     try:
         prepared = retimer.prepare(path, boundary, spec, model, 1e-9,
-                                   retimer.config.selection_grid_intervals)
+                                   intervals or retimer.config.selection_grid_intervals)
         return retimer.solve(prepared).duration_s
     except PlanningError:
         return float("inf")
