@@ -78,19 +78,14 @@ class GridRetimer:
         count = intervals or fine
         sigma = curvature_adapted_grid(arc, sigma_0, sigma_e, count,
                                        self.config.grid_turn_rad * fine / count)
-        rows = self.rows_on(arc, sigma, spec, model)
-        return Prepared(arc, start, end, rows, speed_0**2, speed_e**2)
-
-    def rows_on(self, arc: ArcLength, sigma: np.ndarray, spec: ConstraintSpec,
-                model: UR5eModel | None) -> PathRows:
-        """The constraint rows (Eq. 14) of the path at arc lengths ``sigma`` (K,)."""
         q, dq, ddq = arc.geometry(sigma)
         # without the arm's model there are no torque rows, so no margin to apply
         planning = spec if model is None else torque_margin(spec,
                                                              self.config.torque_utilisation)
-        return constraint_rows(sigma, q, dq, ddq, planning, model,
+        rows = constraint_rows(sigma, q, dq, ddq, planning, model,
                                torque_rows_from=self.config.torque_dense_from,
                                dynamics_cache=self.dynamics_cache)
+        return Prepared(arc, start, end, rows, speed_0**2, speed_e**2)
 
     def solve(self, prepared: Prepared, caps: tuple[SpeedCap, ...] = (),
               pointwise_cap: np.ndarray | None = None) -> TimeOptimalLaw:
@@ -110,3 +105,15 @@ class GridRetimer:
             raise PlanningError(f"the limits cannot be met along the path: {exc}",
                                 planner=self.planner, status=PlanStatus.INFEASIBLE,
                                 details={"arc_length_rad": exc.s}) from exc
+
+    def rows_on(self, arc: ArcLength, sigma: np.ndarray, spec: ConstraintSpec,
+                model: UR5eModel | None) -> PathRows:
+        """The constraint rows (Eq. 14) of the path at arc lengths ``sigma`` (K,), as
+        :meth:`prepare` builds them on its own grid (e.g. a grid refined locally)."""
+        q, dq, ddq = arc.geometry(sigma)
+        # without the arm's model there are no torque rows, so no margin to apply
+        planning = spec if model is None else torque_margin(spec,
+                                                             self.config.torque_utilisation)
+        return constraint_rows(sigma, q, dq, ddq, planning, model,
+                               torque_rows_from=self.config.torque_dense_from,
+                               dynamics_cache=self.dynamics_cache)
