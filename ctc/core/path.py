@@ -8,12 +8,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import Enum
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ctc.core import polynomial
 from ctc.errors import TrajectoryError
+
+if TYPE_CHECKING:
+    from ctc.core.spec import ConstraintSpec
 
 
 class SplineBoundary(Enum):
@@ -102,6 +106,21 @@ class JointPath:
     def derivatives(self, s: np.ndarray, max_order: int = 3) -> list[np.ndarray]:
         """[q, q', q'', ...] up to ``max_order``, each (K, n), at path coordinates s."""
         return [self.evaluate(s, k) for k in range(max_order + 1)]
+
+
+def segment_range_excess(path: JointPath, spec: ConstraintSpec) -> np.ndarray:
+    """(M, n) how far [rad] each segment of each joint of ``path`` leaves ``spec``'s
+    position range (<= 0 inside; exact: each segment's extrema are its end values and the
+    real roots of its derivative)."""
+    q_lo, q_hi = polynomial.segment_extrema(path.breaks, path.coefficients)
+    return np.maximum(spec.position_min_rad[None, :] - q_lo,
+                      q_hi - spec.position_max_rad[None, :])
+
+
+def path_range_excess(path: JointPath, spec: ConstraintSpec) -> float:
+    """How far [rad] ``path`` leaves ``spec``'s position range at worst (<= 0 inside,
+    exact)."""
+    return float(np.max(segment_range_excess(path, spec)))
 
 
 def spline_path(waypoints_rad: np.ndarray, boundary: SplineBoundary = SplineBoundary.NOT_A_KNOT,

@@ -142,3 +142,53 @@ def real_roots_in_interval(poly: np.ndarray, upper: np.ndarray) -> list[np.ndarr
         real = roots[np.abs(roots.imag) <= 1e-9 * np.maximum(1.0, np.abs(roots.real))].real
         out.append(real[(real > 0.0) & (real < hi)])
     return out
+
+
+# A coefficient below this fraction of its row's largest does not set the degree.
+_LEADING_EPS = 1e-13
+
+
+def _real_roots_batched(polys: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Real roots in (0, upper[r]) of each ascending polynomial row (R, D+1), as (R, D)
+    with NaN where a row has fewer; vectorised by companion-matrix eigenvalues per
+    effective degree (vanishing leading coefficients lower it)."""
+    R, D1 = polys.shape
+    out = np.full((R, max(D1 - 1, 1)), np.nan)
+    scale = np.max(np.abs(polys), axis=1, keepdims=True)
+    p = polys / np.where(scale > 0.0, scale, 1.0)
+    nonzero = np.abs(p) > _LEADING_EPS
+    degree = np.where(nonzero.any(axis=1), D1 - 1 - np.argmax(nonzero[:, ::-1], axis=1), 0)
+    for d in range(1, D1):
+        rows = np.flatnonzero(degree == d)
+        if rows.size == 0:
+            continue
+        monic = p[rows, :d] / p[rows, d:d + 1]
+        companion = np.zeros((rows.size, d, d))
+        companion[:, 0, :] = -monic[:, ::-1]
+        companion[:, np.arange(1, d), np.arange(d - 1)] = 1.0
+        roots = np.linalg.eigvals(companion)
+        real = np.abs(roots.imag) <= 1e-9 * np.maximum(1.0, np.abs(roots.real))
+        x = np.where(real, roots.real, np.nan)
+        x[~((x > 0.0) & (x < upper[rows, None]))] = np.nan
+        out[rows, :d] = x
+    return out
+
+
+def segment_extrema(breaks: np.ndarray, coefficients: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Exact min and max (M, n) of each segment and channel of a piecewise polynomial:
+    over the segment's end values and the real roots of its derivative inside."""
+    c = np.asarray(coefficients, dtype=float)
+    h = np.diff(np.asarray(breaks, dtype=float))
+    M, K1, n = c.shape
+    x = [np.zeros((M * n, 1)), np.repeat(h, n)[:, None]]
+    if K1 >= 3:
+        dc = np.transpose(derivative_coefficients(c, 1), (0, 2, 1)).reshape(M * n, K1 - 1)
+        roots = _real_roots_batched(dc, np.repeat(h, n))
+        x.append(np.where(np.isnan(roots), 0.0, roots))
+    t = np.concatenate(x, axis=1)
+    rows = np.transpose(c, (0, 2, 1)).reshape(M * n, K1)
+    values = np.zeros_like(t)
+    for k in range(K1 - 1, -1, -1):
+        values = values * t + rows[:, k:k + 1]
+    return values.min(axis=1).reshape(M, n), values.max(axis=1).reshape(M, n)

@@ -15,11 +15,8 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Generic, TypeVar
 
-import numpy as np
-
-from ctc.core.path import USER_SPLINES, JointPath, UserSpline, user_spline_path
+from ctc.core.path import USER_SPLINES, UserSpline, path_range_excess, user_spline_path
 from ctc.core.problem import PlanningProblem
-from ctc.topp.feasibility import polynomial_range
 
 T = TypeVar("T")
 
@@ -42,14 +39,6 @@ class SplineCandidate:
         return self.range_excess_rad <= self.problem.spec.tolerance.position_rad
 
 
-def path_range_excess_rad(path: JointPath, problem: PlanningProblem) -> float:
-    """How far [rad] ``path`` leaves the problem's position range (exact per segment)."""
-    q_lo, q_hi = polynomial_range(path.breaks, path.coefficients)
-    spec = problem.spec
-    return float(np.max(np.maximum(spec.position_min_rad[None, :] - q_lo,
-                                   q_hi - spec.position_max_rad[None, :])))
-
-
 def user_spline_candidates(problem: PlanningProblem,
                            splines: Sequence[UserSpline] = USER_SPLINES
                            ) -> tuple[SplineCandidate, ...]:
@@ -59,7 +48,7 @@ def user_spline_candidates(problem: PlanningProblem,
     for spline in splines:
         path = user_spline_path(q, spline)
         out.append(SplineCandidate(spline, dataclasses.replace(problem, path=path),
-                                   path_range_excess_rad(path, problem)))
+                                   path_range_excess(path, problem.spec)))
     return tuple(out)
 
 

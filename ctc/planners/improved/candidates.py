@@ -21,9 +21,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from ctc.core import polynomial
-from ctc.core.path import JointPath, SplineBoundary, SplineKnots, knot_positions, spline_path
+from ctc.core.path import (
+    JointPath,
+    SplineBoundary,
+    SplineKnots,
+    knot_positions,
+    path_range_excess,
+    spline_path,
+)
 from ctc.core.spec import ConstraintSpec
-from ctc.planners.improved.path_range import path_range_excess
 
 TANGENT_EPS = 1e-12
 

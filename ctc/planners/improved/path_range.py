@@ -23,32 +23,19 @@ import itertools
 
 import numpy as np
 
-from ctc.core.path import JointPath, path_from_hermite
+from ctc.core.path import JointPath, path_from_hermite, path_range_excess, segment_range_excess
 from ctc.core.spec import ConstraintSpec
 from ctc.errors import PlanningError
 from ctc.planners.base import PlanStatus
-from ctc.topp.feasibility import polynomial_range
 
 Piece = tuple[JointPath, dict[str, float]]
 # An interior waypoint where every joint's path slope is at most this is a stop.
 STOP_SLOPE = 1e-9
 
 
-def _segment_excess(path: JointPath, spec: ConstraintSpec) -> np.ndarray:
-    """(M, n) how far [rad] each segment of each joint leaves the range (<= 0 inside)."""
-    q_lo, q_hi = polynomial_range(path.breaks, path.coefficients)
-    return np.maximum(spec.position_min_rad[None, :] - q_lo,
-                      q_hi - spec.position_max_rad[None, :])
-
-
-def path_range_excess(path: JointPath, spec: ConstraintSpec) -> float:
-    """How far [rad] the path leaves the position range at worst (<= 0 inside)."""
-    return float(np.max(_segment_excess(path, spec)))
-
-
 def check_path_range(path: JointPath, spec: ConstraintSpec, planner: str) -> None:
     """Raise :class:`PlanningError` naming joint and segment where the path leaves the range."""
-    worst = _segment_excess(path, spec)
+    worst = segment_range_excess(path, spec)
     if np.max(worst) > spec.tolerance.position_rad:
         seg, joint = np.unravel_index(int(np.argmax(worst)), worst.shape)
         raise PlanningError(
@@ -88,7 +75,7 @@ def _repair_once(s: np.ndarray, q: np.ndarray, v: np.ndarray, a: np.ndarray,
     """One round: the path from the waypoint derivatives, and whether it is inside the
     range; when it is not, the offending joints' derivatives are made safe in place."""
     path = path_from_hermite(s, q, v, a)
-    excess = _segment_excess(path, spec)
+    excess = segment_range_excess(path, spec)
     bad = excess > spec.tolerance.position_rad
     if not bad.any():
         return path, True

@@ -20,7 +20,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ctc.core.path import JointPath, spline_path
+from ctc.core.path import JointPath, path_range_excess, spline_path
 from ctc.core.spec import ConstraintSpec
 from ctc.errors import PlanningError
 from ctc.planners.base import PlanStatus
@@ -28,7 +28,6 @@ from ctc.planners.heuristics import heuristic_velocities, static_limits
 from ctc.planners.improved.candidates import spline_candidates, spline_seed
 from ctc.planners.improved.config import ImprovedCtcConfig, ReferenceObjective
 from ctc.planners.improved.grid_retiming import GridRetimer
-from ctc.planners.improved.path_range import path_range_excess
 from ctc.planners.improved.qpso import SwarmResult, minimize
 from ctc.planners.improved.reference import (
     ReferenceTask,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from ctc.core.path import ArcLength, arc_third_derivative, spline_path
 
@@ -44,3 +45,47 @@ def test_arc_derivatives_by_finite_differences():
     np.testing.assert_allclose((d1_p - d1_m) / (2 * h), d2, atol=1e-6)
     np.testing.assert_allclose((d2_p - d2_m) / (2 * h),
                                arc_third_derivative(path, arc.s_at(sigma)), atol=1e-5)
+
+
+def test_segment_extrema_match_dense_sampling_and_bound_it():
+    """Seeded piecewise polynomials (degrees 0-5, some coefficients zero): the exact
+    extrema enclose 2,001 samples per segment and are reached within the sampling's
+    resolution (an independent method)."""
+    from ctc.core.polynomial import segment_extrema
+
+    rng = np.random.default_rng(11)
+    for degree in range(6):
+        for _ in range(10):
+            M = int(rng.integers(1, 6))
+            breaks = np.cumsum(np.r_[0.0, rng.uniform(0.1, 2.0, M)])
+            c = rng.normal(size=(M, degree + 1, 3))
+            c[rng.random(c.shape) < 0.2] = 0.0
+            lo, hi = segment_extrema(breaks, c)
+            for m in range(M):
+                x = np.linspace(0.0, breaks[m + 1] - breaks[m], 2001)
+                q = sum(c[m, k][None, :] * x[:, None] ** k for k in range(degree + 1))
+                q = np.broadcast_to(q, (x.size, 3))
+                assert np.all(q >= lo[m] - 1e-12) and np.all(q <= hi[m] + 1e-12)
+                width = (breaks[m + 1] - breaks[m]) / 2000
+                slack = 1e-3 * width * (1.0 + np.abs(c[m]).sum(axis=0))
+                assert np.all(q.min(axis=0) <= lo[m] + slack)
+                assert np.all(q.max(axis=0) >= hi[m] - slack)
+
+
+def test_path_range_excess_is_the_worst_segment_excess():
+    """A spline through waypoints near the range end overshoots it; the excess is the
+    largest of the per-segment excesses and <= 0 for a range that holds every sample."""
+    from dataclasses import replace
+
+    from ctc.core.path import path_range_excess, segment_range_excess, spline_path
+    from ctc.core.spec import builtin_spec
+
+    spec = builtin_spec("table2")
+    top = spec.position_max_rad
+    q = np.array([top - 1.0, top - 0.02, top - 0.02, top - 1.0])
+    path = spline_path(q)
+    excess = segment_range_excess(path, spec)
+    assert path_range_excess(path, spec) == pytest.approx(float(excess.max()))
+    assert path_range_excess(path, spec) > 0.0
+    wide = replace(spec, position_max_rad=top + 1.0)
+    assert path_range_excess(path, wide) < 0.0

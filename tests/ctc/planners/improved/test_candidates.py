@@ -79,8 +79,8 @@ def test_improved_within_one_percent_of_toppra_on_the_best_in_range_spline(seed)
 def _check_against_toppra(seed: int, labels: tuple[str, ...] | None) -> None:
     """The improved CTC, verified exactly, within 1% of toppra's fastest in-range plan on
     the splines named by ``labels`` (all four when None), and naming the path it chose."""
+    from ctc.core.path import path_range_excess
     from ctc.planners.baselines.toppra import ToppraConfig, ToppraPlanner
-    from ctc.planners.improved.path_range import path_range_excess
 
     spec = builtin_spec("table2")
     q = _waypoints(seed, 5)

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ctc.core.path import path_from_hermite
+from ctc.core.path import path_from_hermite, path_range_excess
 from ctc.core.spec import builtin_spec
 from ctc.errors import PlanningError
-from ctc.planners.improved.path_range import keep_inside_range, path_range_excess
+from ctc.planners.improved.path_range import keep_inside_range
 from ctc.topp.feasibility import polynomial_range
 
 REST = {"start_speed": 0.0, "start_acceleration": 0.0, "end_speed": 0.0,
