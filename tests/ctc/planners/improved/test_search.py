@@ -53,3 +53,26 @@ def test_plan_names_its_path_and_reports_every_candidate():
     used = result.details["path"]
     assert used in candidates or used.removeprefix("reference (").removesuffix(")") \
         in candidates
+
+
+def test_finalists_are_judged_again_and_the_fastest_on_the_planning_grid_wins():
+    """Seeded property: candidates within the slack of the best coarse duration (and only
+    they) get a planning-grid duration, the chosen one has the least of those, and a slack
+    of 0 leaves the coarse choice."""
+    from ctc.planners.improved.search import _finalists_judged, _rank
+
+    rng = np.random.default_rng(5)
+    for _ in range(100):
+        coarse = rng.uniform(1.0, 1.1, int(rng.integers(1, 8)))
+        fine = {f"c{i}": float(c * rng.uniform(0.97, 1.0)) for i, c in enumerate(coarse)}
+        # distinct references (equal ones are judged once)
+        candidates = [ReferenceCandidate(n, np.full(1, k), np.empty((0, 6)), float("nan"), k)
+                      for n, k in zip(fine, coarse)]
+        judged = _finalists_judged(candidates, 0.02, lambda c, table=fine: table[c.label])
+        best = coarse.min()
+        finalists = {c.label for c, k in zip(judged, coarse) if k <= best * 1.02}
+        assert {c.label for c in judged if c.fine_duration_s is not None} == finalists
+        chosen = min(judged, key=_rank)
+        assert chosen.fine_duration_s == min(fine[n] for n in finalists)
+        plain = _finalists_judged(candidates, 0.0, lambda c: 0.0)
+        assert min(plain, key=_rank).retimed_duration_s == best
