@@ -194,11 +194,14 @@ def _finalists_judged(candidates: list[ReferenceCandidate], slack: float,
     that bends at speed), so near-ties on it are settled on the grid the plan is made on.
     """
     best = min(c.retimed_duration_s for c in candidates)
-    if slack <= 0.0 or not np.isfinite(best):
+    within = [c.retimed_duration_s <= best * (1.0 + slack) for c in candidates]
+    # one finalist (or only copies of one reference) is the choice without a second look
+    distinct = [c for c, w in zip(candidates, within) if w]
+    if slack <= 0.0 or not np.isfinite(best) or all(_same(distinct[0], c) for c in distinct):
         return candidates
     out: list[ReferenceCandidate] = []
-    for c in candidates:
-        if c.retimed_duration_s <= best * (1.0 + slack):
+    for c, finalist in zip(candidates, within):
+        if finalist:
             # a seed the swarm did not improve on is the same reference: judged once
             same = next((d for d in out if d.fine_duration_s is not None and _same(c, d)), None)
             c = replace(c, fine_duration_s=fine(c) if same is None else same.fine_duration_s)

@@ -71,8 +71,12 @@ def test_finalists_are_judged_again_and_the_fastest_on_the_planning_grid_wins():
         judged = _finalists_judged(candidates, 0.02, lambda c, table=fine: table[c.label])
         best = coarse.min()
         finalists = {c.label for c, k in zip(judged, coarse) if k <= best * 1.02}
-        assert {c.label for c in judged if c.fine_duration_s is not None} == finalists
         chosen = min(judged, key=_rank)
+        if len(finalists) == 1:  # the only finalist needs no second look
+            assert all(c.fine_duration_s is None for c in judged)
+            assert chosen.retimed_duration_s == best
+            continue
+        assert {c.label for c in judged if c.fine_duration_s is not None} == finalists
         assert chosen.fine_duration_s == min(fine[n] for n in finalists)
         plain = _finalists_judged(candidates, 0.0, lambda c: 0.0)
         assert min(plain, key=_rank).retimed_duration_s == best
