@@ -173,7 +173,9 @@ def search_reference(task: ReferenceTask, spec: ConstraintSpec, config: Improved
             None, straight.durations_s, straight.interior_velocities_rad_s)))
     candidates = _with_torque(candidates, model, lambda c: judge_with_torque(
         retimer, task, c, spec, model))
-    candidates = _finalists_judged(candidates, config.finalist_slack, lambda c: fine_duration(
+    # Waypoints on one line: the straight line is the path; no second look is needed.
+    slack = config.finalist_slack if straight is None else 0.0
+    candidates = _finalists_judged(candidates, slack, lambda c: fine_duration(
         retimer, task, c, spec, model))
     return ReferenceSearch(min(candidates, key=_rank), tuple(candidates), result)
 
