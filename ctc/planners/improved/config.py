@@ -36,16 +36,16 @@ class ImprovedCtcConfig:
     overshoots, while its critical scale exceeds 1 + ``grid_refinement_from``
     (:mod:`ctc.planners.improved.grid_refinement`). The reference candidates within
     ``finalist_slack`` (a fraction) of the best on the ``selection_grid_intervals`` grid are
-    judged again on the planning grid (0: the coarse best is taken); not for waypoints on
-    one line, whose straight line and swarm best are near-ties that the second look would
-    only confirm, at ~1.6x Table 1's planning time.
+    judged again on the planning grid (0, the default: the coarse best is taken; 0.02 takes
+    the bench's random tasks' median ratio to toppra from 1.0014 to 1.0009 at ~1.3x more
+    planning time); never for waypoints on one line, where the straight line is the path.
     """
 
     swarm: SwarmConfig = field(default_factory=SwarmConfig)
     objective: ReferenceObjective = ReferenceObjective.PATH_TIME
     grid_intervals: int = 200
     selection_grid_intervals: int = 40
-    finalist_slack: float = 0.02
+    finalist_slack: float = 0.0
     grid_turn_rad: float = 0.02
     jerk_curvature_share: float = 0.5
     samples_per_segment: int = 16
