@@ -32,7 +32,14 @@ class ImprovedCtcConfig:
     ``torque_utilisation`` plans torque slightly inside the limit because torque is
     enforced at grid points, not between them. ``local_repair_rounds`` bounds the local
     tightenings of a piece between rests where its smoothing overshoots
-    (:mod:`ctc.planners.improved.local_repair`; 0 leaves every overshoot to the time scale).
+    (:mod:`ctc.planners.improved.local_repair`; 0 leaves every overshoot to the time scale);
+    before them, up to ``grid_refinement_rounds`` refine the grid where the composed law
+    overshoots, while its critical scale exceeds 1 + ``grid_refinement_from``
+    (:mod:`ctc.planners.improved.grid_refinement`). The reference candidates within
+    ``finalist_slack`` (a fraction) of the best on the ``selection_grid_intervals`` grid are
+    judged again on the planning grid (0, the default: the coarse best is taken; 0.02 takes
+    the bench's random tasks' median ratio to toppra from 1.0014 to 1.0009 at ~1.3x more
+    planning time); never for waypoints on one line, where the straight line is the path.
     ``path_dynamics`` says where the retiming's torque rows come from (the compiled
     Newton-Euler recursion by default, or Drake); the critical scales and every final check
     of the finished trajectory use Drake either way.
@@ -42,6 +49,7 @@ class ImprovedCtcConfig:
     objective: ReferenceObjective = ReferenceObjective.PATH_TIME
     grid_intervals: int = 200
     selection_grid_intervals: int = 40
+    finalist_slack: float = 0.0
     grid_turn_rad: float = 0.02
     jerk_curvature_share: float = 0.5
     samples_per_segment: int = 16
@@ -49,7 +57,9 @@ class ImprovedCtcConfig:
     knot_spacing_s: float = 0.004
     torque_utilisation: float = 0.995
     repair_rounds: int = 3
-    local_repair_rounds: int = 1
+    grid_refinement_rounds: int = 1
+    grid_refinement_from: float = 5e-3
+    local_repair_rounds: int = 2
     torque_dense_from: float = 0.8
     path_dynamics: PathDynamicsSource = PathDynamicsSource.NEWTON_EULER
 
@@ -64,13 +74,17 @@ class ImprovedCtcConfig:
         a trajectory that breaks a limit); its plans are a little longer.
         """
         return cls(swarm=SwarmConfig(particles=6, iterations=4), grid_intervals=60,
-                   selection_grid_intervals=16, knot_spacing_s=0.008, local_repair_rounds=0)
+                   selection_grid_intervals=16, knot_spacing_s=0.008, local_repair_rounds=0,
+                   grid_refinement_rounds=0, finalist_slack=0.0)
 
     def __post_init__(self) -> None:
         check_type(self, "swarm", SwarmConfig)
         check_type(self, "objective", ReferenceObjective)
         check_type(self, "path_dynamics", PathDynamicsSource)
         check_fields(self, Rule.INTEGER_AT_LEAST, "grid_intervals", minimum=10)
-        check_fields(self, Rule.INTEGER_AT_LEAST, "local_repair_rounds", minimum=0)
+        check_range(self, "finalist_slack", 0.0, 1.0)
+        check_fields(self, Rule.INTEGER_AT_LEAST, "local_repair_rounds",
+                     "grid_refinement_rounds", minimum=0)
         check_range(self, "torque_utilisation", 0.0, 1.0, low_open=True)
-        check_fields(self, Rule.POSITIVE, "smoothing_window_s", "knot_spacing_s")
+        check_fields(self, Rule.POSITIVE, "smoothing_window_s", "knot_spacing_s",
+                     "grid_refinement_from")

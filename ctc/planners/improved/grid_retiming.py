@@ -92,11 +92,7 @@ class GridRetimer:
             "grid", path, (tuple(sorted(boundary.items())), float(window_s), count),
             lambda: self._grid_geometry(path, boundary, window_s, count))
         # without the arm's model there are no torque rows, so no margin to apply
-        planning = spec if model is None else self._with_margin(spec)
-        rows = constraint_rows(geometry.sigma, geometry.q, geometry.dq, geometry.ddq, planning,
-                               model, torque_rows_from=self.config.torque_dense_from,
-                               dynamics_cache=self.dynamics_cache,
-                               dynamics_source=self.config.path_dynamics)
+        rows = self._rows(geometry.sigma, geometry.q, geometry.dq, geometry.ddq, spec, model)
         return Prepared(geometry.arc, geometry.start, geometry.end, rows,
                         geometry.speed_0**2, geometry.speed_e**2)
 
@@ -146,3 +142,20 @@ class GridRetimer:
             raise PlanningError(f"the limits cannot be met along the path: {exc}",
                                 planner=self.planner, status=PlanStatus.INFEASIBLE,
                                 details={"arc_length_rad": exc.s}) from exc
+
+    def rows_on(self, arc: ArcLength, sigma: np.ndarray, spec: ConstraintSpec,
+                model: UR5eModel | None) -> PathRows:
+        """The constraint rows (Eq. 14) of the path at arc lengths ``sigma`` (K,), as
+        :meth:`prepare` builds them on its own grid (e.g. a grid refined locally)."""
+        q, dq, ddq = arc.geometry(sigma)
+        return self._rows(sigma, q, dq, ddq, spec, model)
+
+    def _rows(self, sigma: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
+              spec: ConstraintSpec, model: UR5eModel | None) -> PathRows:
+        """The constraint rows at the grid ``sigma`` with the path's q, q', q'' there."""
+        # without the arm's model there are no torque rows, so no margin to apply
+        planning = spec if model is None else self._with_margin(spec)
+        return constraint_rows(sigma, q, dq, ddq, planning, model,
+                               torque_rows_from=self.config.torque_dense_from,
+                               dynamics_cache=self.dynamics_cache,
+                               dynamics_source=self.config.path_dynamics)

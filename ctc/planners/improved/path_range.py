@@ -23,34 +23,27 @@ import itertools
 
 import numpy as np
 
-from ctc.core.path import JointPath, path_from_hermite
+from ctc.core.path import JointPath, path_from_hermite, segment_range_excess
 from ctc.core.spec import ConstraintSpec
 from ctc.errors import PlanningError
 from ctc.planners.base import PlanStatus
 from ctc.planners.improved.path_memo import PathMemo
-from ctc.topp.feasibility import polynomial_range
 
 Piece = tuple[JointPath, dict[str, float]]
 # An interior waypoint where every joint's path slope is at most this is a stop.
 STOP_SLOPE = 1e-9
 
 
-def _segment_excess(path: JointPath, spec: ConstraintSpec) -> np.ndarray:
-    """(M, n) how far [rad] each segment of each joint leaves the range (<= 0 inside)."""
-    q_lo, q_hi = polynomial_range(path.breaks, path.coefficients)
-    return np.maximum(spec.position_min_rad[None, :] - q_lo,
-                      q_hi - spec.position_max_rad[None, :])
-
-
 def _memo_excess(path: JointPath, spec: ConstraintSpec, memo: PathMemo | None) -> np.ndarray:
-    """:func:`_segment_excess`, looked up in ``memo`` for a path (and range) met before."""
+    """(M, n) how far [rad] each segment of each joint leaves the range (<= 0 inside), looked
+    up in ``memo`` for a path (and range) met before."""
     if memo is None:
-        return _segment_excess(path, spec)
+        return segment_range_excess(path, spec)
     limits = (spec.position_min_rad.tobytes(), spec.position_max_rad.tobytes())
-    return memo.get("range", path, limits, lambda: _segment_excess(path, spec))
+    return memo.get("range", path, limits, lambda: segment_range_excess(path, spec))
 
 
-def path_range_excess(path: JointPath, spec: ConstraintSpec,
+def memo_range_excess(path: JointPath, spec: ConstraintSpec,
                       memo: PathMemo | None = None) -> float:
     """How far [rad] the path leaves the position range at worst (<= 0 inside)."""
     return float(np.max(_memo_excess(path, spec, memo)))
@@ -99,7 +92,7 @@ def _repair_once(s: np.ndarray, q: np.ndarray, v: np.ndarray, a: np.ndarray,
     """One round: the path from the waypoint derivatives, and whether it is inside the
     range; when it is not, the offending joints' derivatives are made safe in place."""
     path = path_from_hermite(s, q, v, a)
-    excess = _segment_excess(path, spec)
+    excess = segment_range_excess(path, spec)
     bad = excess > spec.tolerance.position_rad
     if not bad.any():
         return path, True
@@ -160,7 +153,7 @@ def keep_inside_range(path: JointPath, boundary: dict[str, float], spec: Constra
     moving or accelerating boundary state leaves no path inside. ``memo`` keeps the range
     check of a path met before.
     """
-    if path_range_excess(path, spec, memo) <= spec.tolerance.position_rad:
+    if memo_range_excess(path, spec, memo) <= spec.tolerance.position_rad:
         return [(path, boundary)]
     s = path.breaks
     q, v, a = (path.evaluate(s, order) for order in (0, 1, 2))

@@ -21,11 +21,17 @@ from ctc.core.trajectory import JointTrajectory
 from ctc.errors import PlanningError
 from ctc.planners.base import PlanStatus
 from ctc.planners.certified_torque import certified_torque_scale
+from ctc.planners.improved.grid_refinement import refined_grid
 from ctc.planners.improved.grid_retiming import GridRetimer
 from ctc.planners.improved.limits import tightened
 from ctc.planners.improved.local_repair import locally_tightened
 from ctc.planners.improved.path_range import check_path_range
-from ctc.planners.improved.retimed import Retimed, retime_path, retimed_on_rows
+from ctc.planners.improved.retimed import (
+    Retimed,
+    retime_path,
+    retimed_on_grid,
+    retimed_on_rows,
+)
 from ctc.planners.improved.scales import critical_scales
 from ctc.topp.smoothing import compose_quintic, crossing_times
 from ur5e.model import UR5eModel
@@ -103,9 +109,46 @@ def _scaled_to_limits(retimer: GridRetimer, path: JointPath, boundary: dict[str,
 def _locally_repaired(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
                       spec: ConstraintSpec, model: UR5eModel | None
                       ) -> tuple[_Attempt, int]:
-    """Up to ``local_repair_rounds`` local tightenings
-    (:mod:`ctc.planners.improved.local_repair`) while each makes the piece, played at its
-    critical scale, shorter; with their count."""
+    """Up to ``grid_refinement_rounds`` local grid refinements
+    (:mod:`ctc.planners.improved.grid_refinement`), then up to ``local_repair_rounds``
+    local tightenings (:mod:`ctc.planners.improved.local_repair`), each kept while it makes
+    the piece, played at its critical scale, shorter; with their count. When no tightening
+    helps the refined piece, the unrefined one is tightened too and the shorter kept (a
+    finer grid can resolve the law's switches more sharply, so its smoothing overshoots
+    where the tightening cannot follow)."""
+    refined, refinements = _refined(retimer, path, attempt, spec, model)
+    best, tightenings = _tightened(retimer, path, refined, spec, model)
+    if refinements and not tightenings and best.factor > 1.0 + LOCAL_REPAIR_FROM:
+        other, rounds = _tightened(retimer, path, attempt, spec, model)
+        if rounds and _shorter(other, best):
+            return other, rounds
+    return best, refinements + tightenings
+
+
+def _refined(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
+             spec: ConstraintSpec, model: UR5eModel | None) -> tuple[_Attempt, int]:
+    """Grid refinements while the overshoot is above ``grid_refinement_from`` and each
+    shortens the piece; with their count."""
+    rounds = 0
+    threshold = retimer.config.grid_refinement_from
+    for _ in range(retimer.config.grid_refinement_rounds):
+        if attempt.factor <= 1.0 + threshold:
+            break
+        sigma = refined_grid(attempt.trajectory, attempt.retimed, spec, refine_to=threshold)
+        if sigma is None:
+            break
+        retried = _measured(retimer, path, retimed_on_grid(retimer, attempt.retimed, sigma,
+                                                           spec, model), spec, model)
+        if not _shorter(retried, attempt):
+            break
+        attempt, rounds = retried, rounds + 1
+    return attempt, rounds
+
+
+def _tightened(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
+               spec: ConstraintSpec, model: UR5eModel | None) -> tuple[_Attempt, int]:
+    """Local tightenings while the overshoot is above :data:`LOCAL_REPAIR_FROM` and each
+    shortens the piece; with their count."""
     rounds = 0
     for _ in range(retimer.config.local_repair_rounds):
         if attempt.factor <= 1.0 + LOCAL_REPAIR_FROM:
@@ -115,11 +158,16 @@ def _locally_repaired(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
             break
         retried = _measured(retimer, path, retimed_on_rows(retimer, attempt.retimed, rows),
                             spec, model)
-        if retried.factor * retried.trajectory.duration_s >= \
-                attempt.factor * attempt.trajectory.duration_s:
+        if not _shorter(retried, attempt):
             break
         attempt, rounds = retried, rounds + 1
     return attempt, rounds
+
+
+def _shorter(retried: _Attempt, attempt: _Attempt) -> bool:
+    """Whether ``retried``, played at its critical scale, is shorter than ``attempt``."""
+    return retried.factor * retried.trajectory.duration_s < \
+        attempt.factor * attempt.trajectory.duration_s
 
 
 def _repaired(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],

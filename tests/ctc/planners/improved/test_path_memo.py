@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ctc.core.path import JointPath, spline_path
+from ctc.core.path import JointPath, path_range_excess, spline_path
 from ctc.planners.improved.config import ImprovedCtcConfig
 from ctc.planners.improved.grid_retiming import GridRetimer
 from ctc.planners.improved.path_memo import PathMemo
-from ctc.planners.improved.path_range import path_range_excess
+from ctc.planners.improved.path_range import memo_range_excess
 
 REST = {"start_speed": 0.0, "start_acceleration": 0.0, "end_speed": 0.0,
         "end_acceleration": 0.0}
@@ -69,6 +69,6 @@ def test_memoised_range_excess_equals_the_plain_one(table2) -> None:
     for seed in range(4):
         path = _random_path(seed)
         plain = path_range_excess(path, table2)
-        assert path_range_excess(path, table2, memo) == plain
-        assert path_range_excess(_copy(path), table2, memo) == plain
+        assert memo_range_excess(path, table2, memo) == plain
+        assert memo_range_excess(_copy(path), table2, memo) == plain
     assert memo.hits == 4
