@@ -15,6 +15,7 @@ KERNEL_MODULES = (
     "ctc.topp.kernels",
     "ctc.planners.improved.kernels",
     "ctc.online.scaling_filter.kernels",
+    "ur5e.interval_kernels",
 )
 
 

@@ -49,7 +49,7 @@ def _snap(x: float) -> float:
 
 
 @dataclass(frozen=True)
-class _Link:
+class Link:
     """Constant data of one link in its own DH frame: twist cos/sin, p_i, s_i, m_i, I_i."""
 
     cos_alpha: float
@@ -60,19 +60,19 @@ class _Link:
     inertia_kgm2: tuple[tuple[float, float, float], ...]
 
 
-def _links() -> tuple[_Link, ...]:
+def _links() -> tuple[Link, ...]:
     out = []
     for row, inertial in zip(DH_TABLE, LINK_INERTIALS):
         ca, sa = _snap(math.cos(row.alpha_rad)), _snap(math.sin(row.alpha_rad))
         tensor = inertial.inertia_matrix()
         sx, sy, sz = (float(x) for x in inertial.p_LCm_m)
-        out.append(_Link(ca, sa, (row.a_m, row.d_m * sa, row.d_m * ca), (sx, sy, sz),
+        out.append(Link(ca, sa, (row.a_m, row.d_m * sa, row.d_m * ca), (sx, sy, sz),
                          inertial.mass_kg,
                          tuple((float(r[0]), float(r[1]), float(r[2])) for r in tensor)))
     return tuple(out)
 
 
-_LINKS = _links()
+LINKS = _links()
 
 
 def _vadd(*vs: Vector) -> Vector:
@@ -101,7 +101,7 @@ def _mat_vec(m: tuple[tuple[float, float, float], ...], v: Vector) -> Vector:
                  for r in m)
 
 
-def _rot_to_child(c: Jet, s: Jet, link: _Link, v: Vector) -> Vector:
+def _rot_to_child(c: Jet, s: Jet, link: Link, v: Vector) -> Vector:
     """``R_i^T v = Rx(alpha)^T Rz(q)^T v``: a vector of frame i-1 in frame i."""
     u0 = add(mul(c, v[0]), mul(s, v[1]))
     u1 = add(mul(c, v[1]), _negate(mul(s, v[0])))
@@ -109,7 +109,7 @@ def _rot_to_child(c: Jet, s: Jet, link: _Link, v: Vector) -> Vector:
     return (u0, add(mul(v[2], sa), mul(u1, ca)), add(mul(v[2], ca), _negate(mul(u1, sa))))
 
 
-def _rot_to_parent(c: Jet, s: Jet, link: _Link, v: Vector) -> Vector:
+def _rot_to_parent(c: Jet, s: Jet, link: Link, v: Vector) -> Vector:
     """``R_i v = Rz(q) Rx(alpha) v``: a vector of frame i in frame i-1."""
     ca, sa = link.cos_alpha, link.sin_alpha
     u1 = add(mul(v[1], ca), _negate(mul(v[2], sa)))
@@ -138,7 +138,7 @@ def torque_jets(q: Sequence[Jet], qd: Sequence[Jet], qdd: Sequence[Jet],
     wd: Vector = (0.0, 0.0, 0.0)
     a: Vector = (0.0, 0.0, GRAVITY_M_S2)
     frames = []
-    for i, link in enumerate(_LINKS):
+    for i, link in enumerate(LINKS):
         s, c = jet_sin_cos(q[i])
         w_parent = w
         w = _rot_to_child(c, s, link, (w[0], w[1], add(w[2], qd[i])))
@@ -154,7 +154,7 @@ def torque_jets(q: Sequence[Jet], qd: Sequence[Jet], qdd: Sequence[Jet],
         frames.append((c, s, force, moment))
     if payload_kg > 0.0:
         c, s, force, moment = frames[-1]
-        link = _LINKS[-1]
+        link = LINKS[-1]
         pay = _scale(_point_acceleration(w, wd, a, payload_p_TP_m), payload_kg)
         lever = tuple(p + r for p, r in zip(link.p_m, payload_p_TP_m))
         frames[-1] = (c, s, _vadd(force, pay),
@@ -162,10 +162,10 @@ def torque_jets(q: Sequence[Jet], qd: Sequence[Jet], qdd: Sequence[Jet],
     tau: list[Scalar] = [0.0] * NUM_JOINTS
     f: Vector = (0.0, 0.0, 0.0)
     n: Vector = (0.0, 0.0, 0.0)
-    child: tuple[Jet, Jet, _Link] | None = None
+    child: tuple[Jet, Jet, Link] | None = None
     for i in range(NUM_JOINTS - 1, -1, -1):
         c, s, force, moment = frames[i]
-        link = _LINKS[i]
+        link = LINKS[i]
         if child is None:
             f_in, n_in = f, n
         else:
@@ -179,4 +179,4 @@ def torque_jets(q: Sequence[Jet], qd: Sequence[Jet], qdd: Sequence[Jet],
     return tau
 
 
-__all__ = ["torque_jets"]
+__all__ = ["LINKS", "Link", "torque_jets"]

@@ -42,7 +42,8 @@ import numpy as np
 
 from ur5e.errors import TorqueCertificateError
 from ur5e.interval_dynamics import torque_jets
-from ur5e.intervals import Interval, Jet, Value
+from ur5e.interval_kernels import torque_magnitude_bound
+from ur5e.intervals import Interval, Jet
 
 if TYPE_CHECKING:
     from ur5e.model import UR5eModel
@@ -261,24 +262,18 @@ def coarse_torque_bound(trajectory: PiecewisePolynomial, model: UR5eModel,
                         starts: np.ndarray) -> np.ndarray:
     """(G, n) bound on |tau| [N m] over each group of segments ``starts[g]`` ..
     ``starts[g+1] - 1`` (the last group runs to the end): the Newton-Euler equations on the
-    hull of each group's enclosures of q, qd and qdd (values only, zeroth order). Rigorous
+    hull of each group's enclosures of q, qd and qdd (values only, zeroth order; the
+    compiled :func:`ur5e.interval_kernels.torque_magnitude_bound`). Rigorous
     at any smoothness; loose where qdd sweeps a wide range within a group."""
     seg = np.arange(trajectory.num_segments)
     e = derivative_enclosures(trajectory, seg, np.zeros(seg.size), np.diff(trajectory.breaks_s))
     hulls = [(np.minimum.reduceat(x.lo, starts, axis=0), np.maximum.reduceat(x.hi, starts,
                                                                              axis=0))
              for x in e[:3]]
-    n = trajectory.num_joints
-    q, qd, qdd = ([Value(Interval(lo[:, i], hi[:, i])) for i in range(n)] for lo, hi in hulls)
+    q, qd, qdd = (Interval(lo, hi) for lo, hi in hulls)
     x, y, z = model.handles.payload_p_TP_m
-    tau = torque_jets(q, qd, qdd, model.payload_kg, (float(x), float(y), float(z)))
-    bound = np.zeros((starts.size, n))
-    for i, t in enumerate(tau):
-        if isinstance(t, Jet):
-            bound[:, i] = t.f.magnitude()
-        else:
-            bound[:, i] = abs(t)
-    return bound
+    # compiled; torque_magnitude_bound_reference is the same bound in numpy, bit for bit
+    return torque_magnitude_bound(q, qd, qdd, model.payload_kg, (float(x), float(y), float(z)))
 
 
 def _halve(trajectory: PiecewisePolynomial, model: UR5eModel, ivs: Subintervals,
