@@ -28,16 +28,9 @@ def _point_cache_at_user_dir() -> None:
     os.environ["NUMBA_CACHE_DIR"] = str(target)
 
 
-def compiled(function: F, inline: bool = False) -> F:
-    """``numba.njit(cache=True, nogil=True, error_model="numpy")`` of ``function``
-    (``inline="always"`` for small helpers called per element)."""
+def compiled(function: F) -> F:
+    """``numba.njit(cache=True, nogil=True, error_model="numpy")`` of ``function``."""
     _point_cache_at_user_dir()
     import numba
 
-    return cast(F, numba.njit(cache=True, nogil=True, error_model="numpy",
-                              inline="always" if inline else "never")(function))
-
-
-def inline_compiled(function: F) -> F:
-    """:func:`compiled` inlined into its callers."""
-    return compiled(function, inline=True)
+    return cast(F, numba.njit(cache=True, nogil=True, error_model="numpy")(function))
