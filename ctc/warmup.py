@@ -16,6 +16,7 @@ KERNEL_MODULES = (
     "ctc.topp.newton_euler_kernels",
     "ctc.planners.improved.kernels",
     "ctc.online.scaling_filter.kernels",
+    "ur5e.interval_kernels",
 )
 
 

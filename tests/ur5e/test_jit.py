@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from ctc.core import jit
+from ur5e import jit
 
 
 def test_cache_dir_moves_to_user_cache_when_package_is_read_only(
