@@ -16,18 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
-# (field, width) in the order of UR's example record_configuration.xml
+from verification.bench.fleet_logs import OTHER_FIELDS
+
+# (field, width) in the order of UR's example record_configuration.xml (the bench's fleet
+# logs write the same recorder layout)
 RTDE_FIELDS: tuple[tuple[str, int], ...] = (
-    ("timestamp", 1), ("target_q", 6), ("target_qd", 6), ("target_qdd", 6),
-    ("target_current", 6), ("target_moment", 6), ("actual_q", 6), ("actual_qd", 6),
-    ("actual_current", 6), ("joint_control_output", 6), ("actual_TCP_pose", 6),
-    ("actual_TCP_speed", 6), ("actual_TCP_force", 6), ("target_TCP_pose", 6),
-    ("target_TCP_speed", 6), ("actual_digital_input_bits", 1), ("joint_temperatures", 6),
-    ("actual_execution_time", 1), ("robot_mode", 1), ("joint_mode", 6), ("safety_mode", 1),
-    ("actual_tool_accelerometer", 3), ("speed_scaling", 1), ("target_speed_fraction", 1),
-    ("actual_momentum", 1), ("actual_main_voltage", 1), ("actual_robot_voltage", 1),
-    ("actual_robot_current", 1), ("actual_joint_voltage", 6), ("actual_digital_output_bits", 1),
-    ("runtime_state", 1),
+    ("timestamp", 1), ("target_q", 6), ("target_qd", 6), ("target_qdd", 6), *OTHER_FIELDS,
 )
 
 CONTROLLER_PERIOD_S = 0.002
