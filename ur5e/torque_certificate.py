@@ -42,7 +42,6 @@ import numpy as np
 
 from ur5e.errors import TorqueCertificateError
 from ur5e.interval_dynamics import torque_jets
-from ur5e.interval_kernels import torque_magnitude_bound
 from ur5e.intervals import Interval, Jet
 
 if TYPE_CHECKING:
@@ -273,6 +272,9 @@ def coarse_torque_bound(trajectory: PiecewisePolynomial, model: UR5eModel,
     q, qd, qdd = (Interval(lo, hi) for lo, hi in hulls)
     x, y, z = model.handles.payload_p_TP_m
     # compiled; torque_magnitude_bound_reference is the same bound in numpy, bit for bit
+    # imported here: numba (and with it scipy) loads only when a bound is computed
+    from ur5e.interval_kernels import torque_magnitude_bound
+
     return torque_magnitude_bound(q, qd, qdd, model.payload_kg, (float(x), float(y), float(z)))
 
 
