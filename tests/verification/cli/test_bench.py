@@ -46,6 +46,7 @@ def _check_bench_json(data: dict, label: str) -> None:
     assert data["verification_speed"] and data["targets"] and data["comparisons"]
 
 
+@pytest.mark.slow
 def test_quick_bench_with_tiny_counts_writes_valid_json_and_a_plot(tmp_path, capsys,
                                                                    monkeypatch):
     """``ctc bench --quick`` (its preset shrunk to tiny counts to keep CI short) exits 0,

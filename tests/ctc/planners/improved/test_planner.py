@@ -116,7 +116,14 @@ def _check_invariants(planner: ImprovedCtcPlanner, seeds: range, jerk: bool = Fa
 def test_random_tasks_pass_exact_verification(planner):
     """Seeded random tasks (2-8 waypoints, random specs, derating/payload on and off):
     every planned trajectory passes the verification suite exactly."""
-    worst = _check_invariants(planner, range(120))
+    worst = _check_invariants(planner, range(30))
+    print(f"30 random tasks, worst margin {worst:.3e}")
+
+
+@pytest.mark.slow
+def test_more_random_tasks_pass_exact_verification(planner):
+    """As above on 120 further seeds."""
+    worst = _check_invariants(planner, range(30, 150))
     print(f"120 random tasks, worst margin {worst:.3e}")
 
 
