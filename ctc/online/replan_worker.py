@@ -36,7 +36,7 @@ from ctc.online.replanning import ReferenceBuilder, waypoint_pass_times
 from ctc.online.scaling_filter.config import FilterConfig
 from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
 from ctc.online.scaling_filter.limits import ReferenceLimits
-from ctc.online.scaling_filter.reference import reference_usage
+from ctc.online.scaling_filter.reference import segment_usage
 from ctc.planners.improved.search import ReferenceSeed
 from ur5e.errors import ToolkitError
 from ur5e.model import UR5eModel
@@ -231,16 +231,32 @@ class StageComputer:
         planned. When the reference keeps the limits at rate 1 (the critical reference)
         every rate in [0, 1] is controllable and the filter is complete without a backward
         pass: the set for faster rates is then left to be computed off the control path
-        (:meth:`AdaptiveScalingFilter.defer_capacity`), the plan is ready at once."""
-        usage = reference_usage(trajectory, np.array(spec.velocity_derating_per_s,
-                                                     dtype=float))
+        (:meth:`AdaptiveScalingFilter.defer_capacity`), the plan is ready at once. When it
+        keeps them (less the lookahead margin) from a break on, only the segments before
+        it need a backward pass for rates up to 1 (:func:`kept_from`), the rest again off
+        the path; when the start is not controllable in that set, or there is no such
+        break, one backward pass over the whole reference decides."""
+        acceleration = np.array(spec.acceleration_max_rad_s2, dtype=float)
+        velocity = np.array(spec.velocity_max_rad_s, dtype=float)
+        per_segment = segment_usage(trajectory, np.array(spec.velocity_derating_per_s,
+                                                         dtype=float))
+        usage = (np.max(per_segment[0], axis=0), np.max(per_segment[1], axis=0))
         kept = ReferenceLimits(usage[0], usage[1], spec.tolerance).in_force(
-            np.array(spec.acceleration_max_rad_s2, dtype=float),
-            np.array(spec.velocity_max_rad_s, dtype=float)).keeps_reference
-        # kept: built for rate 1 (no set needed), else for rate_max (one backward pass)
-        planned = self._filter_config(min(rate_max, 1.0) if kept else rate_max)
-        scaling = AdaptiveScalingFilter(trajectory, spec, planned, reference_limits=usage,
-                                        model=self.model)
+            acceleration, velocity).keeps_reference
+        margin = 1.0 - self.config.filter.lookahead_margin
+        since = None if kept else kept_from(trajectory, per_segment, acceleration * margin,
+                                            velocity * margin, spec)
+        scaling = None
+        if kept or since is not None:  # rate 1: no set, or the prefix's; faster ones later
+            planned = self._filter_config(min(rate_max, 1.0))
+            scaling = AdaptiveScalingFilter(trajectory, spec, planned, reference_limits=usage,
+                                            model=self.model, kept_from_s=since)
+            if since is not None and not scaling.start_viable:
+                scaling = None  # the prefix's set is a subset: the whole one decides
+        if scaling is None:  # one backward pass for rate_max
+            planned = self._filter_config(rate_max)
+            scaling = AdaptiveScalingFilter(trajectory, spec, planned, reference_limits=usage,
+                                            model=self.model)
         require_viable_start(scaling, trajectory,
                              "the new reference cannot be followed from the predicted state")
         if rate_max != planned.rate_max:
@@ -256,6 +272,23 @@ class StageComputer:
                 else replace(self.config.filter, rate_max=rate_max)
             self._filter_configs[rate_max] = cached
         return cached
+
+
+def kept_from(trajectory: JointTrajectory, per_segment: tuple[np.ndarray, np.ndarray],
+              acceleration_rad_s2: np.ndarray, velocity_rad_s: np.ndarray,
+              spec: ConstraintSpec) -> float | None:
+    """The first interior break from which every segment keeps the rated accelerations
+    (n,) [rad/s^2] (Eq. 9 with the derating) and velocity limits (n,) [rad/s] at rate 1,
+    from ``per_segment`` (:func:`segment_usage`: (M, n) each, exact maxima); None when
+    the last segment does not."""
+    tol = spec.tolerance
+    fits = (np.all(per_segment[0] <= acceleration_rad_s2 + tol.acceleration_rad_s2, axis=1)
+            & np.all(per_segment[1] <= velocity_rad_s + tol.velocity_rad_s, axis=1))
+    failing = np.flatnonzero(~fits)
+    m = int(failing[-1]) + 1 if failing.size else 0
+    if m == 0 or m >= fits.size:
+        return None
+    return float(trajectory.breaks_s[m])
 
 
 def _passed(origin: Origin, sigma_s: float) -> int:

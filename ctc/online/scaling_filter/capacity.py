@@ -211,11 +211,20 @@ class ControllableSet:
 
     ``excess_factor`` is lambda: 1 under the real limits, above 1 while the filter follows
     inflated ones.
+
+    ``prefix`` (optional) is a backward pass on the reference up to an instant s1 from
+    which the reference keeps ``1 - lookahead_margin`` of the limits in force at rate 1:
+    the first set is then computed on it alone, with b <= 1 at s1 and after (a constant
+    rate <= 1 keeps every row there), a controllable subset of the whole reference's set
+    for rates up to 1 at a fraction of its cost. Every later set (a change of limits or
+    rate, the exact set asked for off the path, the excess path) is on ``backward``, the
+    whole reference. ``_pass`` is always the pass whose grid ``_cap_b`` lies on.
     """
 
     def __init__(self, backward: BackwardPass, config: FilterConfig, limits: LimitsInForce,
-                 sigma: float) -> None:
-        self._pass = backward
+                 sigma: float, prefix: BackwardPass | None = None) -> None:
+        self._whole = backward
+        self._pass = backward if prefix is None else prefix
         self._margin = config.lookahead_margin
         self._rate_max = config.rate_max
         self.rate_cap_b = max(config.rate_max, 1.0) ** 2
@@ -228,11 +237,13 @@ class ControllableSet:
         self._cap_acc = limits.acceleration_rad_s2.copy()
         self._cap_for: tuple[np.ndarray, np.ndarray] | None = None
         self._full_b: np.ndarray | None = None
-        self._normal: tuple[np.ndarray | None, np.ndarray] = (None,
-                                                              limits.acceleration_rad_s2)
+        self._normal: tuple[np.ndarray | None, np.ndarray, BackwardPass] = (
+            None, limits.acceleration_rad_s2, backward)
         self.deferred = False
         self.pending: CapacityRequest | None = None
+        self._prefix_first = prefix is not None
         self.refresh(sigma)
+        self._prefix_first = False
 
     # -- keeping it up to date ---------------------------------------------------------------
     def refresh(self, sigma: float, previous: LimitsInForce | None = None) -> None:
@@ -259,6 +270,9 @@ class ControllableSet:
             return
         self.pending = None
         self._cap_acc = acc * (1.0 - self._margin)
+        if not self._prefix_first:
+            self._pass = self._whole  # only the first set may be a prefix's
+        self._prefix_first = False
         self._cap_b = self._pass.bounds(sigma, acc, vel, 1.0 - self._margin, self.rate_cap_b)
 
     def _defer(self, sigma: float, held_for: tuple[np.ndarray, np.ndarray] | None,
@@ -277,7 +291,7 @@ class ControllableSet:
             self._uniform_b *= c
             self._cap_acc = np.minimum(held_for[0] * c, acc)
         self._full_b = None
-        self.pending = CapacityRequest(self._pass, sigma, acc.copy(), vel.copy(),
+        self.pending = CapacityRequest(self._whole, sigma, acc.copy(), vel.copy(),
                                        1.0 - self._margin, self.rate_cap_b)
 
     def take_ready(self) -> None:
@@ -293,9 +307,10 @@ class ControllableSet:
         margin, full = request.result
         acc = request.acceleration_rad_s2 * request.utilisation
         if self.excess_factor != 1.0:
-            self._normal = (margin, acc)  # the set to go back to
+            self._normal = (margin, acc, self._whole)  # the set to go back to
             return
         self._cap_b, self._cap_acc, self._full_b = margin, acc, full
+        self._pass = self._whole
         self._uniform_b = 1.0
 
     def new_limits(self, limits: LimitsInForce, sigma: float) -> None:
@@ -356,9 +371,9 @@ class ControllableSet:
             # its way with the pending request)
             return self._pass.reach(self._cap_b, sigma, self._cap_acc, v, a)
         if self._full_b is None:
-            self._full_b = self._pass.bounds(sigma_now, acc, self._limits.velocity_rad_s, 1.0,
-                                             self.rate_cap_b)
-        return self._pass.reach(self._full_b, sigma, acc, v, a)
+            self._full_b = self._whole.bounds(sigma_now, acc, self._limits.velocity_rad_s,
+                                              1.0, self.rate_cap_b)
+        return self._whole.reach(self._full_b, sigma, acc, v, a)
 
     # -- past the limits ----------------------------------------------------------------------
     def inflated_reach(self, factor: float, sigma_now: float, sigma: float, v: np.ndarray,
@@ -366,16 +381,17 @@ class ControllableSet:
         """The controllable b at ``sigma`` with the rated accelerations ``factor`` times
         those in force (the set computed from ``sigma_now`` on)."""
         acc = self._limits.acceleration_rad_s2
-        K = self._pass.bounds(sigma_now, acc * factor, self._limits.velocity_rad_s, 1.0,
-                              self.rate_cap_b)
-        return self._pass.reach(K, sigma, acc * factor, v, a)
+        K = self._whole.bounds(sigma_now, acc * factor, self._limits.velocity_rad_s, 1.0,
+                               self.rate_cap_b)
+        return self._whole.reach(K, sigma, acc * factor, v, a)
 
     def inflate(self, factor: float, sigma_now: float) -> None:
         """Follow the set of the limits inflated by lambda = ``factor`` from now on, keeping
         the current one to go back to."""
         acc, vel = self._limits.acceleration_rad_s2, self._limits.velocity_rad_s
-        self._normal = (self._cap_b, self._cap_acc)
+        self._normal = (self._cap_b, self._cap_acc, self._pass)
         self.excess_factor = factor
+        self._pass = self._whole
         self._cap_b = self._pass.bounds(sigma_now, acc * factor, vel, 1.0, self.rate_cap_b)
         self._cap_acc = acc * factor
         self._cap_for = (acc.copy(), vel.copy())
@@ -387,11 +403,11 @@ class ControllableSet:
 
     def normal_reach(self, sigma: float, v: np.ndarray, a: np.ndarray) -> float:
         """The controllable b at ``sigma`` in the set kept under the real limits."""
-        cap_b, cap_acc = self._normal
+        cap_b, cap_acc, backward = self._normal
         assert cap_b is not None
-        return self._pass.reach(cap_b, sigma, cap_acc, v, a)
+        return backward.reach(cap_b, sigma, cap_acc, v, a)
 
     def restore_normal(self) -> None:
         """Back to the real limits (lambda = 1) and the set kept for them."""
         self.excess_factor = 1.0
-        self._cap_b, self._cap_acc = self._normal
+        self._cap_b, self._cap_acc, self._pass = self._normal

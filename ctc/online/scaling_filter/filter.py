@@ -57,12 +57,17 @@ class AdaptiveScalingFilter:
     enforced). ``initial_rate`` is the rate at the start (1 for a reference that starts at
     the commanded state; any value when it starts at rest, where the rate moves nothing).
     ``start_viable`` says whether that start lies in the controllable set.
+    ``kept_from_s`` (a break of the reference, optional) says the reference keeps
+    ``1 - lookahead_margin`` of the limits in force at rate 1 from there on: the first
+    controllable set is then computed on the reference up to there only
+    (:class:`~ctc.online.scaling_filter.capacity.ControllableSet`'s prefix).
     """
 
     def __init__(self, reference: JointTrajectory, spec: ConstraintSpec,
                  config: FilterConfig | None = None, *,
                  reference_limits: tuple[np.ndarray, np.ndarray] | None = None,
-                 model: UR5eModel | None = None, initial_rate: float = 1.0) -> None:
+                 model: UR5eModel | None = None, initial_rate: float = 1.0,
+                 kept_from_s: float | None = None) -> None:
         self.config = config or FilterConfig()
         _check_arguments(reference, spec, initial_rate)
         self.reference = reference
@@ -89,8 +94,11 @@ class AdaptiveScalingFilter:
         self.finished = False
         grid = partial(lookahead_grid, self._eval, self.config.lookahead_spacing_s,
                        self.config.lookahead_refine)
+        prefix = None if kept_from_s is None else BackwardPass(
+            partial(lookahead_grid, PiecewiseEvaluator(_up_to(reference, kept_from_s)),
+                    self.config.lookahead_spacing_s, self.config.lookahead_refine), spec)
         self._capacity = ControllableSet(BackwardPass(grid, spec), self.config, self._limits,
-                                         self.sigma)
+                                         self.sigma, prefix)
         self._clipper = RateClipper(self._eval, self._rows, self._capacity, spec)
         self.start_viable = self._start_rate()
 
@@ -228,6 +236,17 @@ class AdaptiveScalingFilter:
         return (f"AdaptiveScalingFilter(sigma_s={self.sigma:.6f}/{self._eval.end_s:.6f}, "
                 f"rate={self.rate:.6f}, theta={self.theta.tolist()}, "
                 f"finished={self.finished})")
+
+
+def _up_to(reference: JointTrajectory, break_s: float) -> JointTrajectory:
+    """The reference's segments up to its break at ``break_s`` (an interior break)."""
+    m = int(np.argmin(np.abs(reference.breaks_s - break_s)))
+    if not (0 < m < reference.num_segments
+            and abs(reference.breaks_s[m] - break_s) <= 1e-12 * max(1.0, abs(break_s))):
+        raise ProblemError(f"kept_from_s must be an interior break of the reference, got "
+                           f"{break_s!r}", name="kept_from_s", value=break_s)
+    return JointTrajectory(reference.breaks_s[:m + 1], reference.coefficients[:m],
+                           reference.joint_names, dict(reference.metadata))
 
 
 def _check_arguments(reference: JointTrajectory, spec: ConstraintSpec,

@@ -73,7 +73,15 @@ def reference_usage(reference: JointTrajectory, derating_per_s: np.ndarray,
     planners' own check does). A planner's output may sit a hair past its limits (a TOPP
     between its grid points); this is what it really needs.
     """
+    acceleration, velocity = segment_usage(reference, derating_per_s)
+    return np.max(acceleration, axis=0), np.max(velocity, axis=0)
+
+
+def segment_usage(reference: JointTrajectory, derating_per_s: np.ndarray,
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`reference_usage` per segment: (M, n) rated accelerations [rad/s^2] and
+    (M, n) velocity limits [rad/s] each segment keeps at rate 1."""
     vmax, _ = segment_abs_max(reference, 1)
     amax, _ = segment_abs_max(reference, 2)
     speed = np.linalg.norm(vmax, axis=1)[:, None]
-    return (np.max(amax + derating_per_s[None, :] * speed, axis=0), np.max(vmax, axis=0))
+    return amax + derating_per_s[None, :] * speed, vmax
