@@ -217,3 +217,39 @@ def test_first_answer_kept_at_rate_one_needs_no_backward_pass(offline, monkeypat
     scaling = computer.new_filter(kept, tight, 2.0)
     assert calls["n"] == 1 and scaling.capacity_request is None
     online.close()
+
+
+def test_first_answer_past_its_limits_before_a_break_computes_its_set_there(offline,
+                                                                             monkeypatch):
+    """A reference that leaves its limits at rate 1 only before its first interior break
+    gets its first set from one backward pass on the segments before it (a grid that ends
+    there); the whole reference's set waits for the worker and then equals the set the
+    filter computes at once without deferral."""
+    from ctc.online.replanning import critical_reference
+    from ctc.online.scaling_filter.capacity import BackwardPass
+    from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
+
+    online = online_planner(offline, ReplanMode.REFERENCE)
+    computer = online._executor.computer
+    w = TABLE1.positions_rad
+    reference = critical_reference(np.vstack([w[0], w[1], 0.5 * (w[1] + w[2])]), replace(
+        KINEMATIC, acceleration_max_rad_s2=0.98 * KINEMATIC.acceleration_max_rad_s2),
+        np.zeros(6), np.zeros(6))
+    tight = replace(KINEMATIC, acceleration_max_rad_s2=0.9 * KINEMATIC.acceleration_max_rad_s2)
+    grid_ends = []
+    original = BackwardPass.bounds
+
+    def counted(self, *args, **kwargs):
+        grid_ends.append(float(self.grid.s[-1]))
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(BackwardPass, "bounds", counted)
+    scaling = computer.new_filter(reference, tight, 2.0)
+    assert grid_ends == [pytest.approx(float(reference.breaks_s[1]))]
+    assert scaling.start_viable and scaling.capacity_request is not None
+    scaling.capacity_request.compute()
+    direct = AdaptiveScalingFilter(reference, tight, replace(online.config.filter,
+                                                             rate_max=2.0))
+    assert np.allclose(scaling.capacity_request.result[0], direct._capacity._cap_b,
+                       rtol=0.0, atol=1e-12)
+    online.close()
