@@ -45,7 +45,7 @@ from ur5e.model import load_model
 from ur5e.parameters import NUM_JOINTS
 from verification.simulation.config import Scenario, SimulationConfig
 from verification.simulation.latency import LatencyStats
-from verification.simulation.offline_gap import plan_gaps, response_gaps
+from verification.simulation.offline_gap import plan_gaps, response_gaps, retime_paths
 from verification.simulation.plant import (
     MIN_PAYLOAD_BODY_KG,
     ClosedLoop,
@@ -320,9 +320,10 @@ class ClosedLoopSimulation:
             optimised, _ = shadow_replan_latency(self, rec, PlanInUse.OPTIMISED,
                                                  min(cfg.latency_samples, OPTIMISED_SAMPLES))
         records = tuple(r.to_dict() for r in run.online.replans)
-        gaps = tuple(g.to_dict() for g in plan_gaps(records, cfg.spec, run.finished_at))
+        paths = retime_paths(records, rec)  # a retime's offline plan keeps its path
+        gaps = tuple(g.to_dict() for g in plan_gaps(records, cfg.spec, run.finished_at, paths))
         responses = response_gaps(records, cfg.spec, s.time_s, s.q_cmd_rad, s.qd_cmd_rad_s,
-                                  s.qdd_cmd_rad_s2, run.finished_at)
+                                  s.qdd_cmd_rad_s2, run.finished_at, paths)
         steps = step_latencies(self, rec, offline)
         return SimulationResult(
             cfg, run.finished_at, float(s.time_s[-1]), int(s.time_s.size),
