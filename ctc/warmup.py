@@ -13,6 +13,7 @@ import time
 KERNEL_MODULES = (
     "ctc.core.kernels",
     "ctc.topp.kernels",
+    "ctc.topp.extrema_kernels",
     "ctc.topp.newton_euler_kernels",
     "ctc.planners.improved.kernels",
     "ctc.online.scaling_filter.kernels",

@@ -34,7 +34,7 @@ from ctc.planners.improved.reference import (
     segment_coefficients,
 )
 from ctc.planners.improved.search import ReferenceSeed
-from ctc.topp.feasibility import polynomial_range
+from ctc.topp.extrema_kernels import segment_range
 
 REFERENCE_LABEL = "online-reference"
 
@@ -135,7 +135,7 @@ def critical_reference(waypoints_rad: np.ndarray, spec: ConstraintSpec,
     c = segment_coefficients(task, durations[None], velocities[None])[0]
     breaks = np.concatenate([[0.0], np.cumsum(durations)])
     trajectory = JointTrajectory(breaks, c, spec.joint_names, {"planner": REFERENCE_LABEL})
-    lo, hi = polynomial_range(trajectory.breaks_s, trajectory.coefficients)
+    lo, hi = segment_range(trajectory.breaks_s, trajectory.coefficients)  # compiled, exact
     outside = np.maximum(spec.position_min_rad - lo, hi - spec.position_max_rad)
     if float(np.max(outside)) > spec.tolerance.position_rad:
         seg, joint = np.unravel_index(int(np.argmax(outside)), outside.shape)

@@ -7,7 +7,6 @@ from bisect import bisect_right
 import numpy as np
 
 from ctc.core.trajectory import JointTrajectory
-from ctc.topp.feasibility import segment_abs_max
 
 
 class PiecewiseEvaluator:
@@ -80,8 +79,12 @@ def reference_usage(reference: JointTrajectory, derating_per_s: np.ndarray,
 def segment_usage(reference: JointTrajectory, derating_per_s: np.ndarray,
                   ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`reference_usage` per segment: (M, n) rated accelerations [rad/s^2] and
-    (M, n) velocity limits [rad/s] each segment keeps at rate 1."""
-    vmax, _ = segment_abs_max(reference, 1)
-    amax, _ = segment_abs_max(reference, 2)
+    (M, n) velocity limits [rad/s] each segment keeps at rate 1 (the exact segment maxima
+    compiled: :func:`~ctc.topp.extrema_kernels.segment_abs_max_compiled`, tested against
+    :func:`~ctc.topp.feasibility.segment_abs_max`)."""
+    from ctc.topp.extrema_kernels import segment_abs_max_compiled
+
+    vmax = segment_abs_max_compiled(reference.breaks_s, reference.coefficients, 1)
+    amax = segment_abs_max_compiled(reference.breaks_s, reference.coefficients, 2)
     speed = np.linalg.norm(vmax, axis=1)[:, None]
     return amax + derating_per_s[None, :] * speed, vmax
