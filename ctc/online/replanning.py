@@ -28,13 +28,12 @@ from ctc.planners.base import Planner, PlanStatus
 from ctc.planners.heuristics import heuristic_velocities, static_limits
 from ctc.planners.improved.planner import ImprovedCtcPlanner
 from ctc.planners.improved.reference import (
+    POSITION_PENALTY,
     ReferenceTask,
-    critical_durations,
     reference_path,
     segment_coefficients,
 )
 from ctc.planners.improved.search import ReferenceSeed
-from ctc.topp.extrema_kernels import segment_range
 
 REFERENCE_LABEL = "online-reference"
 
@@ -52,7 +51,8 @@ def critical_timing(waypoints_rad: np.ndarray, spec: ConstraintSpec,
     changes with a common factor c on the durations (the start velocity is fixed), so c is
     searched, not scaled into place: ``candidates`` factors on a geometric grid are
     evaluated at once under the dynamic critical function (Eq. 12 of the paper, sampled
-    ``samples_per_segment`` times a segment), then once more between the smallest that
+    ``samples_per_segment`` times a segment; compiled,
+    :mod:`ctc.online.critical_kernels`), then once more between the smallest that
     keeps the limits and its neighbour; the smallest c whose critical scale is <= 1 is
     taken (the reference at rate 1 just keeps the limits); when none is, the least
     critical c if its scale is at most ``max_scale``, else :class:`PlanningError`.
@@ -70,9 +70,12 @@ def critical_timing(waypoints_rad: np.ndarray, spec: ConstraintSpec,
         velocities = np.concatenate([
             np.broadcast_to(v0, (P, 1, v0.size)), inner0[None] / factors[:, None, None],
             np.zeros((P, 1, v0.size))], axis=1)
+        from ctc.online.critical_kernels import critical_durations_compiled
+
         with np.errstate(over="ignore", invalid="ignore"):
-            critical = critical_durations(task, durations, velocities, spec,
-                                          samples_per_segment)
+            c = segment_coefficients(task, durations, velocities)
+            critical = critical_durations_compiled(c, durations, spec, samples_per_segment,
+                                                   POSITION_PENALTY)
         return np.nan_to_num(critical / durations.sum(axis=1), nan=np.inf)
 
     factor = _critical_factor(scales, candidates, max_scale)
@@ -135,7 +138,9 @@ def critical_reference(waypoints_rad: np.ndarray, spec: ConstraintSpec,
     c = segment_coefficients(task, durations[None], velocities[None])[0]
     breaks = np.concatenate([[0.0], np.cumsum(durations)])
     trajectory = JointTrajectory(breaks, c, spec.joint_names, {"planner": REFERENCE_LABEL})
-    lo, hi = segment_range(trajectory.breaks_s, trajectory.coefficients)  # compiled, exact
+    from ctc.topp.extrema_kernels import segment_range  # compiled, exact
+
+    lo, hi = segment_range(trajectory.breaks_s, trajectory.coefficients)
     outside = np.maximum(spec.position_min_rad - lo, hi - spec.position_max_rad)
     if float(np.max(outside)) > spec.tolerance.position_rad:
         seg, joint = np.unravel_index(int(np.argmax(outside)), outside.shape)
