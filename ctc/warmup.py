@@ -13,9 +13,11 @@ import time
 KERNEL_MODULES = (
     "ctc.core.kernels",
     "ctc.topp.kernels",
+    "ctc.topp.extrema_kernels",
     "ctc.topp.newton_euler_kernels",
     "ctc.planners.improved.kernels",
     "ctc.online.scaling_filter.kernels",
+    "ctc.online.critical_kernels",
     "ur5e.interval_kernels",
 )
 
