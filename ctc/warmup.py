@@ -16,6 +16,7 @@ KERNEL_MODULES = (
     "ctc.topp.newton_euler_kernels",
     "ctc.planners.improved.kernels",
     "ctc.online.scaling_filter.kernels",
+    "ctc.online.scaling_filter.clip_kernels",
     "ur5e.interval_kernels",
 )
 

@@ -218,14 +218,16 @@ def arc_geometry_kernel(breaks: np.ndarray, c: np.ndarray, s: np.ndarray,
 
 
 def warm_up() -> None:
-    """Compile the evaluation kernels for writable and read-only coefficient arrays."""
+    """Compile the evaluation kernels for writable and read-only breaks and coefficient
+    arrays, in every combination (a trajectory's read-only breaks beside coefficients
+    computed from it would otherwise compile inside the first replan)."""
     breaks = np.array([0.0, 1.0, 2.0])
     c = np.ones((2, 4, 3))
     x = np.array([0.5, 1.5])
-    for flags in (True, False):
+    for flags, c_flags in ((True, True), (False, False), (False, True), (True, False)):
         b, cc = breaks.copy(), c.copy()
         b.flags.writeable = flags
-        cc.flags.writeable = flags
+        cc.flags.writeable = c_flags
         for order in (0, 1):
             evaluate_kernel(b, cc, x, order)
         speed_kernel(b, cc, x)

@@ -232,6 +232,8 @@ class ControllableSet:
                                                               limits.acceleration_rad_s2)
         self.deferred = False
         self.pending: CapacityRequest | None = None
+        n = limits.acceleration_rad_s2.shape[0]
+        self._empty = (np.zeros(0), np.zeros((0, n)))  # no grid (the compiled clip's view)
         self.refresh(sigma)
 
     # -- keeping it up to date ---------------------------------------------------------------
@@ -335,6 +337,17 @@ class ControllableSet:
             return np.full_like(sigma, self._uniform())
         K = np.interp(sigma, self._pass.grid.s, self._cap_b)
         return np.maximum(K, 1.0) if self._lifted() else K
+
+    def reach_arguments(self) -> tuple:
+        """The set as the compiled clip reads it (:meth:`capacity_at` inside
+        :func:`~ctc.online.scaling_filter.clip_kernels.clip_cycle`): (the uniform b, grid
+        s (G,), set b (G,), grid q_ref' and q_ref'' (G, n), the set's accelerations (n,),
+        lifted); the grid arrays empty for a uniform capacity."""
+        if self._cap_b is None:
+            empty, rows = self._empty
+            return (self._uniform(), empty, empty, rows, rows, empty, self._lifted())
+        grid = self._pass.grid
+        return (0.0, grid.s, self._cap_b, grid.v, grid.a, self._cap_acc, self._lifted())
 
     def capacity_at(self, sigma: float, v: np.ndarray, a: np.ndarray) -> float:
         """The controllable b at ``sigma`` between grid points (q_ref' = ``v``, q_ref'' =

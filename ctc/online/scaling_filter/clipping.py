@@ -40,6 +40,10 @@ from ctc.online.scaling_filter.rows import (
 )
 from ctc.topp.retiming import ALPHA_EPS
 
+# the kernel's status codes, in order
+STATUSES = (FilterStatus.NOMINAL, FilterStatus.CLIPPED, FilterStatus.BRAKING_AT_LIMIT,
+            FilterStatus.UNFOLLOWABLE)
+
 
 @dataclass(frozen=True)
 class Choice:
@@ -75,12 +79,48 @@ class RateClipper:
         self._capacity = capacity
         self._acceleration_slack = 0.5 * spec.tolerance.acceleration_rad_s2
         self._derating_list = np.array(spec.velocity_derating_per_s, dtype=float).tolist()
+        self._static = rows.kernel_static()
+        self._limits_for: LimitsInForce | None = None
+        self._limit_arrays = (np.zeros(0), np.zeros(0))
 
     def clip(self, cycle: Cycle, limits: LimitsInForce, nominal: float,
              steady: bool) -> Clipped:
         """The path acceleration for ``cycle`` given H(s)'s ``nominal`` one; ``steady``: the
         planned motion at rate 1 under limits that keep it (its far end and velocity are
-        then kept already)."""
+        then kept already).
+
+        Under the real limits (lambda = 1) one compiled call
+        (:func:`~ctc.online.scaling_filter.clip_kernels.clip_cycle`); past them, or when the
+        rate is above the set with no exact set on its way, :meth:`clip_reference`.
+        """
+        capacity = self._capacity
+        if capacity.excess_factor == 1.0:
+            from ctc.online.scaling_filter.clip_kernels import TO_REFERENCE, clip_cycle
+
+            acc, vel = self._kernel_limits(limits)
+            sdd, code, lower, upper, excess = clip_cycle(
+                cycle.sigma, cycle.rate, cycle.dt, cycle.q, cycle.v, cycle.a,
+                cycle.sigma_next, cycle.v_next, cycle.a_next, float(nominal), bool(steady),
+                acc, vel, self._static, capacity.reach_arguments(), capacity.rate_cap_b,
+                capacity.deferred and capacity.pending is not None, self._eval.breaks,
+                self._eval.coefficients)
+            if code != TO_REFERENCE:
+                return Clipped(sdd, STATUSES[code], lower, upper, excess)
+        return self.clip_reference(cycle, limits, nominal, steady)
+
+    def _kernel_limits(self, limits: LimitsInForce) -> tuple[np.ndarray, np.ndarray]:
+        """The limits' arrays as the kernel was compiled for (writable, contiguous), made
+        once per limits in force."""
+        if self._limits_for is not limits:
+            self._limits_for = limits
+            self._limit_arrays = (np.array(limits.acceleration_rad_s2, dtype=float),
+                                  np.array(limits.velocity_rad_s, dtype=float))
+        return self._limit_arrays
+
+    def clip_reference(self, cycle: Cycle, limits: LimitsInForce, nominal: float,
+                       steady: bool) -> Clipped:
+        """:meth:`clip` in plain Python and numpy, every branch (the reference the compiled
+        clip is tested against; the torque rows from Drake's MultibodyPlant)."""
         choice = self._choose(cycle, limits, nominal, steady)
         sdd = choice.rate_dot_per_s
         if choice.status is not FilterStatus.UNFOLLOWABLE and not (steady and sdd <= 0.0):

@@ -60,7 +60,8 @@ def lookahead_grid(evaluator: PiecewiseEvaluator, spacing_s: float,
     else:
         grid = _refined_grid(probe, speed, a, top, spacing_s, refine)
         grid = np.union1d(grid, _jump_points(evaluator))
-    q, v_grid, a_grid = evaluator.many(grid)
+    # contiguous rows: the compiled clip reads them (ctc.online.scaling_filter.clip_kernels)
+    q, v_grid, a_grid = (np.ascontiguousarray(x) for x in evaluator.many(grid))
     return LookaheadGrid(grid, grid.tolist(), q, v_grid, a_grid,
                          _slow_stretches(evaluator, probe, speed))
 

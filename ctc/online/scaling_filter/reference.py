@@ -19,7 +19,9 @@ class PiecewiseEvaluator:
     """
 
     def __init__(self, trajectory: JointTrajectory) -> None:
-        self.breaks = np.asarray(trajectory.breaks_s, dtype=float)
+        # a writable copy: the compiled kernels were warmed up for writable arrays (a
+        # read-only one would compile a new specialisation inside the first step)
+        self.breaks = np.array(trajectory.breaks_s, dtype=float)
         self._breaks_list = self.breaks.tolist()
         c0 = trajectory.coefficients
         M, K1, n = c0.shape
@@ -29,6 +31,7 @@ class PiecewiseEvaluator:
             d = trajectory.derivative_coefficients(order)
             stacked[:, :d.shape[1], order * n:(order + 1) * n] = d
         self._c = np.ascontiguousarray(stacked)
+        self.coefficients = self._c  # (M, K1, 3n): q, q', q'' side by side (compiled code)
         self._n = n
         self._powers = np.arange(K1, dtype=float)
         self.start_s = float(self.breaks[0])

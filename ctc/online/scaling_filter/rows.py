@@ -119,15 +119,35 @@ class PointRowBuilder:
         self._velocity_tolerance = tol.velocity_rad_s
         slack = [np.full(n, 0.5 * tol.acceleration_rad_s2)]
         self._torque: tuple[UR5eModel, np.ndarray] | None = None
+        self._newton_euler_payload: tuple[float, np.ndarray] = (0.0, np.zeros(3))
         if model is not None:
             if spec.torque_max_Nm is None:
                 raise ProblemError("an arm model was given but the spec limits no torque",
                                    name="model", value=model)
             self._torque = (model, spec.torque_max_Nm)
+            self._newton_euler_payload = (float(model.handles.payload_kg),
+                                          np.array(model.handles.payload_p_TP_m, dtype=float))
             slack.append(np.full(n, 0.5 * tol.torque_Nm))
             self._row_scale = np.concatenate([
                 np.array(spec.acceleration_max_rad_s2, dtype=float), spec.torque_max_Nm])
         self.slack = np.concatenate(slack)
+        self._acceleration_slack = 0.5 * tol.acceleration_rad_s2
+
+    def kernel_static(self) -> tuple:
+        """The static parts of the rows as :func:`~ctc.online.scaling_filter.clip_kernels.
+        clip_cycle` takes them: (derating (n,), has_derating, velocity tolerance, slack
+        (R,), torque limits (n,) or empty, row scale (R,) or empty, acceleration slack,
+        the Newton-Euler constants of the arm with its payload)."""
+        from ur5e.newton_euler import link_arrays
+        from ur5e.parameters import GRAVITY_M_S2
+
+        empty = np.zeros(0)
+        torque, scale = (empty, empty) if self._torque is None \
+            else (np.array(self._torque[1], dtype=float), self._row_scale.copy())
+        payload_kg, payload_r = self._newton_euler_payload
+        return (self._derating.copy(), self._has_derating, float(self._velocity_tolerance),
+                self.slack.copy(), torque, scale, float(self._acceleration_slack),
+                (*link_arrays(), payload_kg, payload_r.copy(), float(GRAVITY_M_S2)))
 
     def at(self, q: np.ndarray, v: np.ndarray, a: np.ndarray, limits: LimitsInForce,
            factor: float = 1.0) -> PointRows:
