@@ -349,6 +349,22 @@ class ControllableSet:
         grid = self._pass.grid
         return (0.0, grid.s, self._cap_b, grid.v, grid.a, self._cap_acc, self._lifted())
 
+    def full_reach_arguments(self) -> tuple | None:
+        """The set :meth:`full_reach` reads, as :meth:`reach_arguments` (not lifted), or
+        None when it would have to be computed first."""
+        if self._cap_b is None and self.deferred:
+            empty, rows = self._empty
+            return (self._uniform(), empty, empty, rows, rows, empty, False)
+        grid = self._pass.grid if self._cap_b is not None or self._full_b is not None \
+            else None
+        if self._full_b is None and self.deferred and grid is not None:
+            assert self._cap_b is not None
+            return (0.0, grid.s, self._cap_b, grid.v, grid.a, self._cap_acc, False)
+        if self._full_b is None or grid is None:
+            return None
+        return (0.0, grid.s, self._full_b, grid.v, grid.a, self._limits.acceleration_rad_s2,
+                False)
+
     def capacity_at(self, sigma: float, v: np.ndarray, a: np.ndarray) -> float:
         """The controllable b at ``sigma`` between grid points (q_ref' = ``v``, q_ref'' =
         ``a``), as the backward pass gives it (:meth:`BackwardPass.reach`)."""

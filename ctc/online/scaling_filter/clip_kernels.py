@@ -10,9 +10,9 @@ from the compiled Newton-Euler recursion of :mod:`ctc.topp.newton_euler_kernels`
 to rounding), :func:`~ctc.online.scaling_filter.rows.rate_interval`, the far-end rows, the
 rate cap with the backward pass's own step between grid points
 (:meth:`~ctc.online.scaling_filter.capacity.BackwardPass.reach`) and the next setpoint's
-velocity limits. The one branch it leaves to the reference is a rate above the set with
-the margin while no exact set is on its way (the excess path's backward passes): it then
-returns :data:`TO_REFERENCE`.
+velocity limits. The one branch it leaves to the reference is a rate that no admissible
+motion brings back into the set (the excess path's backward passes), or one above the set
+whose set without the margin is not computed yet: it then returns :data:`TO_REFERENCE`.
 """
 
 from __future__ import annotations
@@ -330,7 +330,7 @@ def clip_cycle(sigma: float, rate: float, dt: float, q: np.ndarray, v: np.ndarra
                a: np.ndarray, sigma_next: float, v_next: np.ndarray, a_next: np.ndarray,
                nominal: float, steady: bool, acc: np.ndarray, velocity: np.ndarray,
                static: tuple, capacity: tuple, rate_cap_b: float, braking_pending: bool,
-               breaks: np.ndarray, coefficients: np.ndarray,
+               full: tuple, has_full: bool, breaks: np.ndarray, coefficients: np.ndarray,
                ) -> tuple[float, int, float, float, float]:
     """(sigma_ddot, status, r_lb, r_ub, excess) of one cycle under the real limits in
     force (``acc``, ``velocity`` (n,)); status :data:`TO_REFERENCE` when the reference
@@ -343,8 +343,9 @@ def clip_cycle(sigma: float, rate: float, dt: float, q: np.ndarray, v: np.ndarra
     limits (n,) or empty, row scale (R,) or empty (the rated accelerations in force),
     acceleration slack, Newton-Euler constants); ``capacity``: (uniform b, grid s (G,) or
     empty, set b (G,), grid q_ref' and q_ref'' (G, n), its accelerations (n,), lifted);
-    ``braking_pending``: the set is deferred with an exact one on its way; the reference's
-    breaks and stacked coefficients for the next setpoint's velocity.
+    ``braking_pending``: the set is deferred with an exact one on its way; ``full``: the set
+    without the margin as ``capacity`` (when ``has_full``; else the reference computes it);
+    the reference's breaks and stacked coefficients for the next setpoint's velocity.
     """
     derating, has_derating, velocity_tolerance, slack, torque, row_scale, acc_slack, ne = \
         static
@@ -376,10 +377,12 @@ def clip_cycle(sigma: float, rate: float, dt: float, q: np.ndarray, v: np.ndarra
             status = NOMINAL if sdd == nominal else CLIPPED
         elif r_ub < floor:
             sdd, status = floor, UNFOLLOWABLE
-        elif braking_pending:
-            # brake at the limit while the exact set is computed off the control path
+        elif braking_pending or (has_full and (rate + low * dt) ** 2
+                                 <= _reach(full, sigma_next, v_next, a_next, derating)):
+            # brake at the limit while the exact set is computed off the control path, or
+            # when that still reaches the set without the margin
             sdd, status, lower, upper = low, BRAKING_AT_LIMIT, r_lb0, r_ub0
-        else:
+        else:  # no admissible motion reaches the end: the excess path
             return math.nan, TO_REFERENCE, math.nan, math.nan, math.nan
     if status != UNFOLLOWABLE and not (steady and sdd <= 0.0):
         capped = _keep_next_velocity(breaks, coefficients, sigma, rate, dt, velocity, sdd)
@@ -411,7 +414,7 @@ def warm_up() -> None:
         for capacity in capacities:
             clip_cycle(0.2, 0.9, 0.002, 0.1 * ones, ones, 0.5 * ones, 0.2018, ones,
                        0.5 * ones, 0.0, False, 3.0 * ones, 3.0 * ones, static, capacity, 1.0,
-                       True, breaks, coefficients)
+                       False, capacity, True, breaks, coefficients)
 
 
 __all__ = ["TO_REFERENCE", "clip_cycle", "warm_up"]

@@ -93,20 +93,32 @@ class RateClipper:
         (:func:`~ctc.online.scaling_filter.clip_kernels.clip_cycle`); past them, or when the
         rate is above the set with no exact set on its way, :meth:`clip_reference`.
         """
-        capacity = self._capacity
-        if capacity.excess_factor == 1.0:
-            from ctc.online.scaling_filter.clip_kernels import TO_REFERENCE, clip_cycle
+        clipped = self.clip_compiled(cycle, limits, nominal, steady)
+        return clipped if clipped is not None \
+            else self.clip_reference(cycle, limits, nominal, steady)
 
-            acc, vel = self._kernel_limits(limits)
-            sdd, code, lower, upper, excess = clip_cycle(
-                cycle.sigma, cycle.rate, cycle.dt, cycle.q, cycle.v, cycle.a,
-                cycle.sigma_next, cycle.v_next, cycle.a_next, float(nominal), bool(steady),
-                acc, vel, self._static, capacity.reach_arguments(), capacity.rate_cap_b,
-                capacity.deferred and capacity.pending is not None, self._eval.breaks,
-                self._eval.coefficients)
-            if code != TO_REFERENCE:
-                return Clipped(sdd, STATUSES[code], lower, upper, excess)
-        return self.clip_reference(cycle, limits, nominal, steady)
+    def clip_compiled(self, cycle: Cycle, limits: LimitsInForce, nominal: float,
+                      steady: bool) -> Clipped | None:
+        """:meth:`clip_reference` in one compiled call, or None when the cycle is one the
+        kernel leaves to the reference (past the limits, or the excess path); it changes
+        no state."""
+        capacity = self._capacity
+        if capacity.excess_factor != 1.0:
+            return None
+        from ctc.online.scaling_filter.clip_kernels import TO_REFERENCE, clip_cycle
+
+        acc, vel = self._kernel_limits(limits)
+        reach = capacity.reach_arguments()
+        full = capacity.full_reach_arguments()
+        sdd, code, lower, upper, excess = clip_cycle(
+            cycle.sigma, cycle.rate, cycle.dt, cycle.q, cycle.v, cycle.a, cycle.sigma_next,
+            cycle.v_next, cycle.a_next, float(nominal), bool(steady), acc, vel, self._static,
+            reach, capacity.rate_cap_b, capacity.deferred and capacity.pending is not None,
+            reach if full is None else full, full is not None, self._eval.breaks,
+            self._eval.coefficients)
+        if code == TO_REFERENCE:
+            return None
+        return Clipped(sdd, STATUSES[code], lower, upper, excess)
 
     def _kernel_limits(self, limits: LimitsInForce) -> tuple[np.ndarray, np.ndarray]:
         """The limits' arrays as the kernel was compiled for (writable, contiguous), made

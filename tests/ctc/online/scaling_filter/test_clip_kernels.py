@@ -1,0 +1,118 @@
+"""The filter's compiled per-cycle clip against its plain Python reference."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from ctc.core.kernels import evaluate_kernel
+from ctc.core.spec import ConstraintSpec
+from ctc.core.trajectory import JointTrajectory
+from ctc.online.scaling_filter.kernels import adaptation_descent
+from ctc.online.scaling_filter.clip_kernels import clip_cycle
+from ctc.online.scaling_filter.config import FilterStatus
+from ctc.online.scaling_filter.cycle import Cycle
+from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
+from ctc.warmup import warm_up
+
+SEED = 20261221
+
+
+def cycle_of(scaling: AdaptiveScalingFilter, sigma: float, rate: float) -> Cycle:
+    """The cycle the filter's step would clip at (sigma, rate)."""
+    ev, dt = scaling._eval, scaling.config.period_s
+    sigma_next = min(sigma + rate * dt, ev.end_s)
+    Q, V, A = ev.many(np.array([sigma, sigma_next]))
+    return Cycle.start(sigma, rate, dt, Q, V, A, sigma_next)
+
+
+def compare_random_cycles(scaling: AdaptiveScalingFilter, rng: np.random.Generator,
+                          count: int) -> Counter:
+    """Clip ``count`` seeded random cycles (state, limits, H(s)'s proposal) both ways and
+    require the same status and path acceleration, interval and excess to 1e-9; returns
+    the statuses seen."""
+    spec = scaling.spec
+    seen: Counter = Counter()
+    ev = scaling._eval
+    for _ in range(count):
+        scaling.set_limits(spec.acceleration_max_rad_s2 * rng.uniform(0.25, 1.3, 6))
+        scaling._capacity.take_ready()
+        sigma = float(rng.uniform(ev.start_s, ev.end_s))
+        rate = float(rng.choice([rng.uniform(0.0, 2.2), 1.0, 0.0]))
+        nominal = float(rng.normal(0.0, 30.0))
+        steady = bool(rng.random() < 0.2)
+        cycle = cycle_of(scaling, sigma, rate)
+        got = scaling._clipper.clip_compiled(cycle, scaling._limits, nominal, steady)
+        want = scaling._clipper.clip_reference(cycle, scaling._limits, nominal, steady)
+        if got is None:  # the excess path: the reference's alone (it moves the set)
+            seen["reference"] += 1
+            continue
+        assert got.status is want.status, (sigma, rate, nominal, steady)
+        for name in ("rate_dot_per_s", "lower_per_s", "upper_per_s", "excess"):
+            g, w = getattr(got, name), getattr(want, name)
+            if math.isinf(w):
+                assert g == w, name
+            else:
+                assert abs(g - w) <= 1e-9 * max(1.0, abs(w)), (name, g, w)
+        seen[want.status] += 1
+    return seen
+
+
+@pytest.mark.parametrize("derated", (False, True))
+def test_clip_kernel_matches_reference_kinematic(improved_table1: JointTrajectory,
+                                                 table2: ConstraintSpec,
+                                                 table2_derated: ConstraintSpec,
+                                                 derated: bool) -> None:
+    """Without torque rows the compiled clip equals the reference at seeded random states,
+    limits and proposals, under a uniform set, a computed set and a deferred one."""
+    spec = replace(table2_derated if derated else table2, torque_max_Nm=None)
+    rng = np.random.default_rng(SEED + derated)
+    seen: Counter = Counter()
+    for rate_max, deferred in ((1.0, False), (2.0, False), (2.0, True)):
+        scaling = AdaptiveScalingFilter(improved_table1, spec)
+        scaling.defer_capacity(deferred)
+        scaling.retime(rate_max)
+        seen += compare_random_cycles(scaling, rng, 60)
+    for status in (FilterStatus.NOMINAL, FilterStatus.CLIPPED, FilterStatus.UNFOLLOWABLE):
+        assert seen[status] > 0, seen
+
+
+def test_clip_kernel_matches_reference_with_torque(improved_table1: JointTrajectory,
+                                                   table2: ConstraintSpec,
+                                                   ur5e_model) -> None:
+    """With the torque rows (compiled Newton-Euler terms against Drake's in the reference)
+    the compiled clip equals the reference, braking while an exact set is pending too."""
+    rng = np.random.default_rng(SEED + 7)
+    seen: Counter = Counter()
+    for rate_max, deferred in ((1.0, True), (2.0, True), (2.0, False)):
+        scaling = AdaptiveScalingFilter(improved_table1, table2, model=ur5e_model)
+        scaling.defer_capacity(deferred)
+        scaling.retime(rate_max)
+        seen += compare_random_cycles(scaling, rng, 60)
+    assert seen[FilterStatus.CLIPPED] > 0 and seen[FilterStatus.UNFOLLOWABLE] > 0, seen
+    assert seen[FilterStatus.BRAKING_AT_LIMIT] > 0, seen
+
+
+def test_no_kernel_compiles_inside_a_step(improved_table1: JointTrajectory,
+                                          table2: ConstraintSpec, ur5e_model) -> None:
+    """After the warm-up, playing a reference through a limit drop and a retime adds no
+    specialisation to the kernels a step calls (none compiles inside the loop)."""
+    warm_up()
+    kernels = (clip_cycle, evaluate_kernel, adaptation_descent)
+    before = [len(k.signatures) for k in kernels]
+    scaling = AdaptiveScalingFilter(improved_table1, table2, model=ur5e_model)
+    scaling.defer_capacity(True)
+    low = table2.acceleration_max_rad_s2 * 0.7
+    for k in range(300):
+        if k == 100:
+            scaling.retime(2.0)
+        limits = table2.acceleration_max_rad_s2 if k < 50 else low
+        scaling.step(limits)
+        request = scaling.capacity_request
+        if request is not None and k % 7 == 0:
+            request.compute()
+    assert [len(k.signatures) for k in kernels] == before
