@@ -17,6 +17,7 @@ KERNEL_MODULES = (
     "ctc.planners.improved.kernels",
     "ctc.online.scaling_filter.kernels",
     "ctc.online.scaling_filter.clip_kernels",
+    "ctc.online.limit_kernels",
     "ur5e.interval_kernels",
 )
 

@@ -26,9 +26,36 @@ class LimitsInUse:
         self.acceleration_rad_s2 = np.array(initial_rad_s2, dtype=float)
         self._config = config
         self._lowpass: np.ndarray | None = None
+        self._gain = 1.0 - math.exp(-config.period_s / config.limit_filter_s) \
+            if config.limit_filter_s > 0.0 else 1.0
+        self._no_std = np.zeros(0)
 
     def update(self, limits: LimitEstimate | np.ndarray | None) -> np.ndarray:
-        """The limits in use (n,) after this cycle's planning limits (None: unchanged)."""
+        """The limits in use (n,) after this cycle's planning limits (None: unchanged), in
+        one compiled call (:func:`ctc.online.limit_kernels.limits_in_use_update`; equal to
+        :meth:`update_reference`)."""
+        if limits is None:
+            return self.acceleration_rad_s2
+        from ctc.online.limit_kernels import limits_in_use_update
+
+        cfg = self._config
+        if isinstance(limits, LimitEstimate):
+            mean, std = _kernel_array(limits.mean_rad_s2), _kernel_array(limits.std_rad_s2)
+        else:
+            mean, std = _kernel_array(limits), self._no_std
+        first = self._lowpass is None
+        if self._lowpass is None:
+            self._lowpass = np.empty_like(self.acceleration_rad_s2)
+        out = np.empty_like(self.acceleration_rad_s2)
+        if limits_in_use_update(mean, std, float(cfg.sigma_margin), self._lowpass, first,
+                                self.acceleration_rad_s2, self._gain,
+                                float(cfg.limit_drop_rel), float(cfg.limit_hysteresis_rel),
+                                out):
+            self.acceleration_rad_s2 = out
+        return self.acceleration_rad_s2
+
+    def update_reference(self, limits: LimitEstimate | np.ndarray | None) -> np.ndarray:
+        """:meth:`update` in numpy (the reference the compiled update is tested against)."""
         if limits is None:
             return self.acceleration_rad_s2
         cfg = self._config
@@ -48,3 +75,10 @@ class LimitsInUse:
         if np.any(moved):
             self.acceleration_rad_s2 = np.where(moved, self._lowpass, acc)
         return self.acceleration_rad_s2
+
+
+def _kernel_array(x: object) -> np.ndarray:
+    """``x`` as the compiled update takes it: float64, contiguous, writable (a copy only
+    when it is not)."""
+    array = np.ascontiguousarray(x, dtype=float)
+    return array if array.flags.writeable else array.copy()

@@ -70,6 +70,10 @@ class ThetaAdaptation:
         start_rate = min(float(initial_rate), config.rate_max) if initial_rate > 0.0 \
             else config.rate_max
         self.theta = np.array([start_rate, config.bandwidth_per_s])
+        self._limits_for: LimitsInForce | None = None
+        self._limit_arrays = (np.zeros(0), np.zeros(0))
+        self._weights_for: FilterConfig | None = None
+        self._weights = np.zeros(4)
 
     def retime(self, config: FilterConfig) -> None:
         """A new ``rate_max`` (in ``config``): the box of r and the progress term follow."""
@@ -114,16 +118,22 @@ class ThetaAdaptation:
         return ObjectiveValue(cost, np.array([g_r, g_w]))
 
     def _kernel_arguments(self, horizon: Horizon, limits: LimitsInForce) -> tuple:
-        """The horizon, limits and weights as the kernels take them."""
+        """The horizon, limits and weights as the kernels take them (the limits' arrays
+        and the weights made once per limits in force and per config)."""
         cfg = self.config
         v, a, cap = horizon
+        if self._limits_for is not limits:
+            self._limits_for = limits
+            self._limit_arrays = (
+                np.array(limits.acceleration_rad_s2, dtype=float),
+                np.array(limits.velocity_rad_s, dtype=float))
+        if self._weights_for is not cfg:
+            self._weights_for = cfg
+            self._weights = np.array([cfg.weight_violation, cfg.weight_capacity,
+                                      cfg.weight_progress, cfg.weight_bandwidth])
         return (np.ascontiguousarray(v, dtype=float), np.ascontiguousarray(a, dtype=float),
-                np.ascontiguousarray(cap, dtype=float),
-                np.ascontiguousarray(limits.acceleration_rad_s2, dtype=float),
-                np.ascontiguousarray(limits.velocity_rad_s, dtype=float), self._derating,
-                self._has_derating,
-                np.array([cfg.weight_violation, cfg.weight_capacity, cfg.weight_progress,
-                          cfg.weight_bandwidth]), float(cfg.rate_max),
+                np.ascontiguousarray(cap, dtype=float), *self._limit_arrays,
+                self._derating, self._has_derating, self._weights, float(cfg.rate_max),
                 float(cfg.bandwidth_per_s))
 
     def objective_reference(self, theta: np.ndarray, rate: float, horizon: Horizon,

@@ -3,14 +3,14 @@ current rate takes it one period later."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 
-@dataclass(frozen=True, eq=False)
-class Cycle:
-    """The scaling state at the start of a cycle and the reference at both ends of it.
+class Cycle(NamedTuple):
+    """The scaling state at the start of a cycle and the reference at both ends of it
+    (immutable; a named tuple, built every control cycle in a microsecond).
 
     ``sigma`` [s of reference time], ``rate`` sigma_dot, ``b`` = rate^2, ``floor`` the path
     acceleration that brings the rate to zero in one period ``dt`` [s]; ``q``, ``v``, ``a``
@@ -30,14 +30,14 @@ class Cycle:
     v_next: np.ndarray
     a_next: np.ndarray
 
-    @classmethod
-    def start(cls, sigma: float, rate: float, dt: float, Q: np.ndarray, V: np.ndarray,
+    @staticmethod
+    def start(sigma: float, rate: float, dt: float, Q: np.ndarray, V: np.ndarray,
               A: np.ndarray, sigma_next: float) -> Cycle:
         """The cycle from the reference's q, q', q'' (K, n) at sigma (row 0) and at
         ``sigma_next`` (row 1)."""
         # the rate never goes negative
-        return cls(sigma, rate, dt, rate * rate, -rate / dt, Q[0], V[0], A[0], sigma_next,
-                   V[1], A[1])
+        return Cycle(sigma, rate, dt, rate * rate, -rate / dt, Q[0], V[0], A[0], sigma_next,
+                     V[1], A[1])
 
     def next_b(self, rate_dot: float) -> float:
         """b one period on under the path acceleration ``rate_dot`` [1/s]."""
