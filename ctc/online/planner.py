@@ -262,7 +262,7 @@ class OnlinePlanner:
         if self._filter is None:
             return None if self._job is not None else ReplanTrigger.INITIAL
         if self._target is None or target.shape != self._target.shape \
-                or not np.array_equal(target, self._target):
+                or not (target == self._target).all():  # np.array_equal, without its wrapper
             return ReplanTrigger.TARGET_CHANGED
         if self._filter.finished or self._job is not None:
             return None
@@ -270,7 +270,7 @@ class OnlinePlanner:
             return None
         acc = self.limits_in_use.acceleration_rad_s2
         moved = np.abs(acc - self._ref_acc) > self.config.limit_change_rel * self._ref_acc
-        if np.any(moved) and not self._waypoint_imminent():
+        if moved.any() and not self._waypoint_imminent():
             return ReplanTrigger.LIMITS_CHANGED
         return None
 

@@ -31,6 +31,7 @@ import numpy as np
 from ctc.core.spec import ConstraintSpec
 from ctc.online.scaling_filter.config import FilterConfig
 from ctc.online.scaling_filter.limits import LimitsInForce
+from ctc.online.scaling_filter.reference import PiecewiseEvaluator
 
 
 @dataclass(frozen=True)
@@ -106,6 +107,29 @@ class ThetaAdaptation:
         self.theta = np.array([r, w])
         return float(first)
 
+    def horizon_cycle(self, sigma: float, rate: float, offsets: np.ndarray,
+                      evaluator: PiecewiseEvaluator, capacity: tuple, limits: LimitsInForce,
+                      steady: bool, out: np.ndarray) -> tuple[float, float]:
+        """The reference at sigma + rate ``offsets`` (K,) into ``out`` (K, 3n) (q, q', q''
+        side by side) and, unless ``steady``, :meth:`descend` over the horizon points (rows
+        2.. of ``out``) with the controllable b there from ``capacity``
+        (:meth:`ControllableSet.reach_arguments`), in one compiled call
+        (:func:`ctc.online.scaling_filter.kernels.horizon_cycle`). Returns (J before the
+        step, H(s)'s path acceleration from ``rate`` at the new theta); (0, 0) at steady."""
+        from ctc.online.scaling_filter.kernels import horizon_cycle
+
+        cfg = self.config
+        acc, vel = self._limits_arrays(limits)
+        r, w, cost, nominal = horizon_cycle(
+            float(sigma), float(rate), offsets, evaluator.breaks, evaluator.coefficients, out,
+            bool(steady), capacity, self.theta, cfg.gradient_steps, self._alpha,
+            self._theta_lo, self._theta_hi, self._dt, self.horizon_cycles, acc, vel,
+            self._derating, self._has_derating, self._config_weights(), float(cfg.rate_max),
+            float(cfg.bandwidth_per_s))
+        if not steady:
+            self.theta = np.array([r, w])
+        return cost, nominal
+
     def objective(self, theta: np.ndarray, rate: float, horizon: Horizon,
                   limits: LimitsInForce) -> ObjectiveValue:
         """J(theta) and its analytic gradient (dJ/dr, dJ/dw), compiled
@@ -122,19 +146,27 @@ class ThetaAdaptation:
         and the weights made once per limits in force and per config)."""
         cfg = self.config
         v, a, cap = horizon
+        return (np.ascontiguousarray(v, dtype=float), np.ascontiguousarray(a, dtype=float),
+                np.ascontiguousarray(cap, dtype=float), *self._limits_arrays(limits),
+                self._derating, self._has_derating, self._config_weights(),
+                float(cfg.rate_max), float(cfg.bandwidth_per_s))
+
+    def _limits_arrays(self, limits: LimitsInForce) -> tuple[np.ndarray, np.ndarray]:
+        """The limits' arrays as the kernels were compiled for (writable, contiguous)."""
         if self._limits_for is not limits:
             self._limits_for = limits
-            self._limit_arrays = (
-                np.array(limits.acceleration_rad_s2, dtype=float),
-                np.array(limits.velocity_rad_s, dtype=float))
+            self._limit_arrays = (np.array(limits.acceleration_rad_s2, dtype=float),
+                                  np.array(limits.velocity_rad_s, dtype=float))
+        return self._limit_arrays
+
+    def _config_weights(self) -> np.ndarray:
+        """J's weights (violation, capacity, progress, bandwidth), made once per config."""
+        cfg = self.config
         if self._weights_for is not cfg:
             self._weights_for = cfg
             self._weights = np.array([cfg.weight_violation, cfg.weight_capacity,
                                       cfg.weight_progress, cfg.weight_bandwidth])
-        return (np.ascontiguousarray(v, dtype=float), np.ascontiguousarray(a, dtype=float),
-                np.ascontiguousarray(cap, dtype=float), *self._limit_arrays,
-                self._derating, self._has_derating, self._weights, float(cfg.rate_max),
-                float(cfg.bandwidth_per_s))
+        return self._weights
 
     def objective_reference(self, theta: np.ndarray, rate: float, horizon: Horizon,
                             limits: LimitsInForce) -> ObjectiveValue:

@@ -182,16 +182,16 @@ class AdaptiveScalingFilter:
         self.set_limits(acceleration_max_rad_s2, velocity_max_rad_s)
         if self.finished:
             return self._finished_output(self._eval.at(self.sigma)[0])
-        points = np.minimum(self.sigma + self.rate * self._offsets, self._eval.end_s)
-        Q, V, A = self._eval.many(points)
+        # the reference at the cycle's ends and the horizon, and Eq. 15's step: one call
+        out = np.empty((self._offsets.size, 3 * self.spec.num_joints))
         steady = self._steady()
-        if steady:
-            cost, nominal = 0.0, 0.0
-        else:
-            horizon = Horizon(V[2:], A[2:], self._capacity.capacity_many(points[2:]))
-            cost = self._adaptation.descend(self.rate, horizon, self._limits)
-            nominal = self._adaptation.nominal_rate_dot(self.rate)
-        cycle = Cycle.start(self.sigma, self.rate, self._dt, Q, V, A, points[1])
+        cost, nominal = self._adaptation.horizon_cycle(
+            self.sigma, self.rate, self._offsets, self._eval,
+            self._capacity.reach_arguments(), self._limits, steady, out)
+        n = self.spec.num_joints
+        sigma_next = min(self.sigma + self.rate * self._offsets[1], self._eval.end_s)
+        cycle = Cycle.start(self.sigma, self.rate, self._dt, out[:, :n], out[:, n:2 * n],
+                            out[:, 2 * n:], sigma_next)
         clipped = self._clipper.clip(cycle, self._limits, nominal, steady)
         sdd = clipped.rate_dot_per_s
         out = FilterOutput(cycle.q, cycle.v * self.rate, cycle.a * cycle.b + cycle.v * sdd,

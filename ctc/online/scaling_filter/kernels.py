@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from ctc.core.jit import kernel
+from ctc.core.kernels import evaluate_kernel
 
 
 @kernel
@@ -101,9 +102,91 @@ def adaptation_descent(theta: np.ndarray, steps: int, step_size: np.ndarray,
     return r, w, first
 
 
+@kernel
+def _interp(x: float, xp: np.ndarray, fp: np.ndarray) -> float:
+    """``np.interp(x, xp, fp)`` at one point, with numpy's arithmetic (and its NaN rule)."""
+    last = xp.size - 1
+    if x < xp[0]:
+        return fp[0]
+    if x > xp[last]:
+        return fp[last]
+    if x == xp[last]:
+        return fp[last]
+    lo, hi = 0, xp.size  # bisect_right - 1: xp[j] <= x < xp[j + 1]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if xp[mid] <= x:
+            lo = mid + 1
+        else:
+            hi = mid
+    j = lo - 1
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    value = slope * (x - xp[j]) + fp[j]
+    if math.isnan(value):
+        value = slope * (x - xp[j + 1]) + fp[j + 1]
+        if math.isnan(value) and fp[j] == fp[j + 1]:
+            value = fp[j]
+    return value
+
+
+@kernel
+def horizon_cycle(sigma: float, rate: float, offsets: np.ndarray, breaks: np.ndarray,
+                  coefficients: np.ndarray, out: np.ndarray, steady: bool,
+                  capacity: tuple, theta: np.ndarray, steps: int, step_size: np.ndarray,
+                  lower: np.ndarray, upper: np.ndarray, dt: float, k: np.ndarray,
+                  acceleration: np.ndarray, velocity: np.ndarray, derating: np.ndarray,
+                  has_derating: bool, weights: np.ndarray, rate_max: float,
+                  bandwidth: float) -> tuple[float, float, float, float]:
+    """The reference where the current rate takes it and Eq. 15's step, in one call: q_ref,
+    q_ref', q_ref'' at sigma + rate ``offsets`` (K,) (clamped to the reference) into ``out``
+    (K, 3n) from its breaks and stacked coefficients; unless ``steady``, the controllable b
+    at the horizon points (K - 2,) from ``capacity`` (the clip's view of the set:
+    uniform b, or grid s and set b, lifted) and :func:`adaptation_descent` there. Returns
+    (new r, new w, J before, H(s)'s path acceleration from ``rate`` at the new theta);
+    at ``steady``, theta kept, J = 0 and no path acceleration."""
+    start, end = breaks[0], breaks[-1]
+    K = offsets.size
+    points = np.empty(K)
+    for i in range(K):
+        p = min(sigma + rate * offsets[i], end)
+        points[i] = min(max(p, start), end)
+    out[:, :] = evaluate_kernel(breaks, coefficients, points, 0)
+    if steady:
+        return theta[0], theta[1], 0.0, 0.0
+    uniform, grid_s, cap_b, _, _, _, lifted = capacity
+    H = K - 2
+    cap = np.empty(H)
+    for h in range(H):
+        if grid_s.size == 0:
+            cap[h] = uniform
+        else:
+            value = _interp(points[2 + h], grid_s, cap_b)
+            cap[h] = max(value, 1.0) if lifted else value
+    n = out.shape[1] // 3
+    v = np.ascontiguousarray(out[2:, n:2 * n])
+    a = np.ascontiguousarray(out[2:, 2 * n:])
+    r, w, first = adaptation_descent(theta, steps, step_size, lower, upper, rate, dt, k, v,
+                                     a, cap, acceleration, velocity, derating,
+                                     has_derating, weights, rate_max, bandwidth)
+    return r, w, first, (r - rate) * (1.0 - math.exp(-w * dt)) / dt
+
+
 def warm_up() -> None:
-    """Compile the adaptation kernels on a two-point horizon."""
+    """Compile the adaptation kernels on a two-point horizon, and the horizon cycle with a
+    uniform and a grid set, steady or not."""
     ones, two = np.ones(6), np.ones(2)
+    breaks = np.array([0.0, 1.0])
+    coefficients = np.ones((1, 3, 18))
+    grid = np.array([0.0, 0.5, 1.0])
+    for capacity in ((1.0, np.zeros(0), np.zeros(0), np.zeros((0, 6)), np.zeros((0, 6)),
+                      ones, True),
+                     (0.0, grid, np.ones(3), np.ones((3, 6)), np.ones((3, 6)), ones, False)):
+        for steady in (False, True):
+            horizon_cycle(0.1, 0.9, np.array([0.0, 0.002, 0.004, 0.008]), breaks,
+                          coefficients, np.empty((4, 18)), steady, capacity,
+                          np.array([1.0, 20.0]), 1, np.array([0.1, 1.0]), np.zeros(2),
+                          np.array([1.0, 50.0]), 0.002, two, ones, ones, ones, True,
+                          np.ones(4), 1.0, 20.0)
     ones_ro = np.ones(6)
     ones_ro.flags.writeable = False
     for limits in (ones, ones_ro):

@@ -46,8 +46,14 @@ class ReferenceLimits:
         """New limits in force when either given array differs from ``current``, else None."""
         acc, vel = current.acceleration_rad_s2, current.velocity_rad_s
         changed = False
-        if acceleration_rad_s2 is not None and not np.array_equal(acceleration_rad_s2, acc):
+        if acceleration_rad_s2 is not None and not _equal(acceleration_rad_s2, acc):
             acc, changed = np.array(acceleration_rad_s2, dtype=float), True
-        if velocity_rad_s is not None and not np.array_equal(velocity_rad_s, vel):
+        if velocity_rad_s is not None and not _equal(velocity_rad_s, vel):
             vel, changed = np.array(velocity_rad_s, dtype=float), True
         return self.in_force(acc, vel) if changed else None
+
+
+def _equal(new: np.ndarray, held: np.ndarray) -> bool:
+    """``np.array_equal(new, held)`` without its wrapper's cost (every control cycle)."""
+    new = np.asarray(new)
+    return new.shape == held.shape and bool((new == held).all())

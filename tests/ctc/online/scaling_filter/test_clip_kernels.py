@@ -12,11 +12,11 @@ import pytest
 from ctc.core.kernels import evaluate_kernel
 from ctc.core.spec import ConstraintSpec
 from ctc.core.trajectory import JointTrajectory
-from ctc.online.scaling_filter.kernels import adaptation_descent
 from ctc.online.scaling_filter.clip_kernels import clip_cycle
 from ctc.online.scaling_filter.config import FilterStatus
 from ctc.online.scaling_filter.cycle import Cycle
 from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
+from ctc.online.scaling_filter.kernels import adaptation_descent, horizon_cycle
 from ctc.warmup import warm_up
 
 SEED = 20261221
@@ -102,7 +102,7 @@ def test_no_kernel_compiles_inside_a_step(improved_table1: JointTrajectory,
     """After the warm-up, playing a reference through a limit drop and a retime adds no
     specialisation to the kernels a step calls (none compiles inside the loop)."""
     warm_up()
-    kernels = (clip_cycle, evaluate_kernel, adaptation_descent)
+    kernels = (clip_cycle, evaluate_kernel, adaptation_descent, horizon_cycle)
     before = [len(k.signatures) for k in kernels]
     scaling = AdaptiveScalingFilter(improved_table1, table2, model=ur5e_model)
     scaling.defer_capacity(True)
