@@ -183,15 +183,15 @@ class AdaptiveScalingFilter:
         if self.finished:
             return self._finished_output(self._eval.at(self.sigma)[0])
         # the reference at the cycle's ends and the horizon, and Eq. 15's step: one call
-        out = np.empty((self._offsets.size, 3 * self.spec.num_joints))
+        values = np.empty((self._offsets.size, 3 * self.spec.num_joints))
         steady = self._steady()
         cost, nominal = self._adaptation.horizon_cycle(
             self.sigma, self.rate, self._offsets, self._eval,
-            self._capacity.reach_arguments(), self._limits, steady, out)
+            self._capacity.reach_arguments(), self._limits, steady, values)
         n = self.spec.num_joints
         sigma_next = min(self.sigma + self.rate * self._offsets[1], self._eval.end_s)
-        cycle = Cycle.start(self.sigma, self.rate, self._dt, out[:, :n], out[:, n:2 * n],
-                            out[:, 2 * n:], sigma_next)
+        cycle = Cycle.start(self.sigma, self.rate, self._dt, values[:, :n],
+                            values[:, n:2 * n], values[:, 2 * n:], sigma_next)
         clipped = self._clipper.clip(cycle, self._limits, nominal, steady)
         sdd = clipped.rate_dot_per_s
         out = FilterOutput(cycle.q, cycle.v * self.rate, cycle.a * cycle.b + cycle.v * sdd,
