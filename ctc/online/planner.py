@@ -261,16 +261,16 @@ class OnlinePlanner:
             return None  # the first answer failed: ask again later
         if self._filter is None:
             return None if self._job is not None else ReplanTrigger.INITIAL
-        if self._target is None or target.shape != self._target.shape \
-                or not (target == self._target).all():  # np.array_equal, without its wrapper
+        if self._target is None or target.tolist() != self._target.tolist():  # array_equal
             return ReplanTrigger.TARGET_CHANGED
         if self._filter.finished or self._job is not None:
             return None
         if t_s - self._last_replan_s < self.config.min_replan_interval_s:
             return None
-        acc = self.limits_in_use.acceleration_rad_s2
-        moved = np.abs(acc - self._ref_acc) > self.config.limit_change_rel * self._ref_acc
-        if moved.any() and not self._waypoint_imminent():
+        rel = self.config.limit_change_rel  # plain Python: numpy's machinery is cold here
+        if any(abs(a - r) > rel * r for a, r in zip(self.limits_in_use.acceleration_rad_s2
+                                                    .tolist(), self._ref_acc.tolist())) \
+                and not self._waypoint_imminent():
             return ReplanTrigger.LIMITS_CHANGED
         return None
 

@@ -130,6 +130,17 @@ class ThetaAdaptation:
             self.theta = np.array([r, w])
         return cost, nominal
 
+    def cycle_arguments(self, limits: LimitsInForce) -> tuple[tuple, np.ndarray, np.ndarray]:
+        """(theta, steps, step sizes, lower, upper, dt, horizon cycles, derating,
+        has_derating, weights, r_max, w0) and the limits' arrays (n,), as
+        :func:`~ctc.online.scaling_filter.clip_kernels.filter_cycle` takes them."""
+        cfg = self.config
+        acc, vel = self._limits_arrays(limits)
+        return ((self.theta, cfg.gradient_steps, self._alpha, self._theta_lo, self._theta_hi,
+                 self._dt, self.horizon_cycles, self._derating, self._has_derating,
+                 self._config_weights(), float(cfg.rate_max), float(cfg.bandwidth_per_s)),
+                acc, vel)
+
     def objective(self, theta: np.ndarray, rate: float, horizon: Horizon,
                   limits: LimitsInForce) -> ObjectiveValue:
         """J(theta) and its analytic gradient (dJ/dr, dJ/dw), compiled

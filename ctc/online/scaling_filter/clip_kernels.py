@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from ctc.core.jit import inline_kernel, kernel
+from ctc.online.scaling_filter.kernels import horizon_cycle
 from ctc.topp.newton_euler_kernels import path_coefficients_kernel
 
 ALPHA_EPS = 1e-12  # ctc.topp.retiming.ALPHA_EPS: rows with |alpha| below it bind nothing
@@ -392,6 +393,43 @@ def clip_cycle(sigma: float, rate: float, dt: float, q: np.ndarray, v: np.ndarra
     return sdd, status, lower, upper, excess
 
 
+@kernel
+def filter_cycle(sigma: float, rate: float, offsets: np.ndarray, breaks: np.ndarray,
+                 coefficients: np.ndarray, values: np.ndarray, steady: bool, capacity: tuple,
+                 adaptation: tuple, acc: np.ndarray, velocity: np.ndarray, static: tuple,
+                 rate_cap_b: float, braking_pending: bool, full: tuple, has_full: bool,
+                 setpoint: np.ndarray) -> tuple[float, float, float, float, float, int,
+                                                float, float, float]:
+    """One whole cycle of the filter under its real limits: :func:`horizon_cycle
+    <ctc.online.scaling_filter.kernels.horizon_cycle>` (the reference at sigma + rate
+    ``offsets`` into ``values`` (K, 3n), Eq. 15's step with ``adaptation`` = (theta, steps,
+    step sizes, lower, upper, dt, horizon cycles, derating, has_derating, weights, r_max,
+    w0)), then :func:`clip_cycle` at the cycle so built, and the setpoint q, qd, qdd into
+    ``setpoint`` (3, n). Returns (r, w, J, H(s)'s proposal, sigma_ddot, status, r_lb,
+    r_ub, excess); status :data:`TO_REFERENCE` leaves the clip (and ``setpoint``) to the
+    reference."""
+    theta, steps, step_size, lower, upper, dt, k, derating, has_derating, weights, \
+        rate_max, bandwidth = adaptation
+    r, w, cost, nominal = horizon_cycle(sigma, rate, offsets, breaks, coefficients, values,
+                                        steady, capacity, theta, steps, step_size, lower,
+                                        upper, dt, k, acc, velocity, derating, has_derating,
+                                        weights, rate_max, bandwidth)
+    n = values.shape[1] // 3
+    sigma_next = min(sigma + rate * offsets[1], breaks[-1])
+    q, v, a = values[0, :n], values[0, n:2 * n], values[0, 2 * n:]
+    sdd, code, r_lb, r_ub, excess = clip_cycle(
+        sigma, rate, dt, q, v, a, sigma_next, values[1, n:2 * n], values[1, 2 * n:], nominal,
+        steady, acc, velocity, static, capacity, rate_cap_b, braking_pending, full, has_full,
+        breaks, coefficients)
+    if code != TO_REFERENCE:
+        b = rate * rate
+        for j in range(n):
+            setpoint[0, j] = q[j]
+            setpoint[1, j] = v[j] * rate
+            setpoint[2, j] = a[j] * b + v[j] * sdd
+    return r, w, cost, nominal, sdd, code, r_lb, r_ub, excess
+
+
 def warm_up() -> None:
     """Compile the clip on a tiny kinematic and a torque case, uniform and grid sets."""
     from ur5e.newton_euler import link_arrays
@@ -415,6 +453,14 @@ def warm_up() -> None:
             clip_cycle(0.2, 0.9, 0.002, 0.1 * ones, ones, 0.5 * ones, 0.2018, ones,
                        0.5 * ones, 0.0, False, 3.0 * ones, 3.0 * ones, static, capacity, 1.0,
                        False, capacity, True, breaks, coefficients)
+            adaptation = (np.array([1.0, 20.0]), 1, np.array([0.1, 1.0]), np.zeros(2),
+                          np.array([1.0, 50.0]), 0.002, np.ones(2), 0.1 * ones, True,
+                          np.ones(4), 1.0, 20.0)
+            for steady in (False, True):
+                filter_cycle(0.2, 0.9, np.array([0.0, 0.002, 0.004, 0.008]), breaks,
+                             coefficients, np.empty((4, 3 * n)), steady, capacity, adaptation,
+                             3.0 * ones, 3.0 * ones, static, 1.0, False, capacity, True,
+                             np.empty((3, n)))
 
 
-__all__ = ["TO_REFERENCE", "clip_cycle", "warm_up"]
+__all__ = ["TO_REFERENCE", "clip_cycle", "filter_cycle", "warm_up"]

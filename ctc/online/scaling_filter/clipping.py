@@ -120,6 +120,16 @@ class RateClipper:
             return None
         return Clipped(sdd, STATUSES[code], lower, upper, excess)
 
+    def cycle_arguments(self) -> tuple[tuple, float, bool, tuple, bool]:
+        """(static rows, rate cap b, braking while an exact set is pending, the set without
+        the margin, whether it is known) as
+        :func:`~ctc.online.scaling_filter.clip_kernels.filter_cycle` takes them."""
+        capacity = self._capacity
+        full = capacity.full_reach_arguments()
+        return (self._static, capacity.rate_cap_b,
+                capacity.deferred and capacity.pending is not None,
+                capacity.reach_arguments() if full is None else full, full is not None)
+
     def _kernel_limits(self, limits: LimitsInForce) -> tuple[np.ndarray, np.ndarray]:
         """The limits' arrays as the kernel was compiled for (writable, contiguous), made
         once per limits in force."""

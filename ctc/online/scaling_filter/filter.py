@@ -33,7 +33,7 @@ from ctc.core.trajectory import JointTrajectory
 from ctc.errors import ProblemError
 from ctc.online.scaling_filter.adaptation import Horizon, ObjectiveValue, ThetaAdaptation
 from ctc.online.scaling_filter.capacity import BackwardPass, ControllableSet
-from ctc.online.scaling_filter.clipping import RateClipper
+from ctc.online.scaling_filter.clipping import STATUSES, Clipped, RateClipper
 from ctc.online.scaling_filter.config import FilterConfig, FilterOutput, FilterStatus
 from ctc.online.scaling_filter.cycle import Cycle
 from ctc.online.scaling_filter.deferred import CapacityRequest
@@ -177,28 +177,90 @@ class AdaptiveScalingFilter:
 
     def step(self, acceleration_max_rad_s2: np.ndarray | None = None,
              velocity_max_rad_s: np.ndarray | None = None) -> FilterOutput:
-        """One control cycle: adapt theta, choose sigma_ddot, output the setpoint, advance."""
+        """One control cycle: adapt theta, choose sigma_ddot, output the setpoint, advance.
+
+        Under the real limits one compiled call
+        (:func:`~ctc.online.scaling_filter.clip_kernels.filter_cycle`); :meth:`step_reference`
+        is the same cycle from the plain parts (the reference it is tested against)."""
         self._capacity.take_ready()
         self.set_limits(acceleration_max_rad_s2, velocity_max_rad_s)
         if self.finished:
             return self._finished_output(self._eval.at(self.sigma)[0])
-        # the reference at the cycle's ends and the horizon, and Eq. 15's step: one call
-        values = np.empty((self._offsets.size, 3 * self.spec.num_joints))
+        if self._capacity.excess_factor != 1.0:
+            return self._step_parts(compiled=True)
+        from ctc.online.scaling_filter.clip_kernels import TO_REFERENCE, filter_cycle
+
+        n = self.spec.num_joints
+        values = np.empty((self._offsets.size, 3 * n))
+        setpoint = np.empty((3, n))
         steady = self._steady()
-        cost, nominal = self._adaptation.horizon_cycle(
-            self.sigma, self.rate, self._offsets, self._eval,
-            self._capacity.reach_arguments(), self._limits, steady, values)
+        adaptation, acc, vel = self._adaptation.cycle_arguments(self._limits)
+        r, w, cost, nominal, sdd, code, lower, upper, excess = filter_cycle(
+            self.sigma, self.rate, self._offsets, self._eval.breaks, self._eval.coefficients,
+            values, steady, self._capacity.reach_arguments(), adaptation, acc, vel,
+            *self._clipper.cycle_arguments(), setpoint)
+        if not steady:
+            self._adaptation.theta = np.array([r, w])
+        if code == TO_REFERENCE:  # the excess path: the reference's clip
+            cycle = self._cycle(values)
+            return self._finish(cycle, self._clipper.clip_reference(cycle, self._limits,
+                                                                    nominal, steady), cost)
+        out = FilterOutput(setpoint[0], setpoint[1], setpoint[2], self.sigma, self.rate, sdd,
+                           lower, upper, self._theta_pair(), cost, STATUSES[code], excess)
+        self._advance(self.sigma + self.rate * self._dt + 0.5 * sdd * self._dt * self._dt,
+                      sdd)
+        return out
+
+    def step_reference(self, acceleration_max_rad_s2: np.ndarray | None = None,
+                       velocity_max_rad_s: np.ndarray | None = None) -> FilterOutput:
+        """:meth:`step` from its parts: numpy evaluation of the reference, the set by
+        np.interp, Eq. 15's descent, H(s)'s proposal and :meth:`RateClipper.clip_reference`
+        (Python, Drake's torque terms)."""
+        self._capacity.take_ready()
+        self.set_limits(acceleration_max_rad_s2, velocity_max_rad_s)
+        if self.finished:
+            return self._finished_output(self._eval.at(self.sigma)[0])
+        return self._step_parts(compiled=False)
+
+    def _step_parts(self, compiled: bool) -> FilterOutput:
+        """One cycle from separate calls (past the limits: the compiled horizon and the
+        reference's clip with its excess path; ``compiled`` False: every part plain)."""
+        if compiled:
+            values = np.empty((self._offsets.size, 3 * self.spec.num_joints))
+            steady = self._steady()
+            cost, nominal = self._adaptation.horizon_cycle(
+                self.sigma, self.rate, self._offsets, self._eval,
+                self._capacity.reach_arguments(), self._limits, steady, values)
+        else:
+            points = np.minimum(self.sigma + self.rate * self._offsets, self._eval.end_s)
+            values = np.hstack(self._eval.many_reference(points))
+            steady = self._steady()
+            cost, nominal = 0.0, 0.0
+            if not steady:
+                n = self.spec.num_joints
+                horizon = Horizon(values[2:, n:2 * n], values[2:, 2 * n:],
+                                  self._capacity.capacity_many(points[2:]))
+                cost = self._adaptation.descend(self.rate, horizon, self._limits)
+                nominal = self._adaptation.nominal_rate_dot(self.rate)
+        cycle = self._cycle(values)
+        return self._finish(cycle, self._clipper.clip_reference(cycle, self._limits, nominal,
+                                                                steady), cost)
+
+    def _cycle(self, values: np.ndarray) -> Cycle:
+        """The cycle from the reference's q, q', q'' (K, 3n) at the cycle's points."""
         n = self.spec.num_joints
         sigma_next = min(self.sigma + self.rate * self._offsets[1], self._eval.end_s)
-        cycle = Cycle.start(self.sigma, self.rate, self._dt, values[:, :n],
-                            values[:, n:2 * n], values[:, 2 * n:], sigma_next)
-        clipped = self._clipper.clip(cycle, self._limits, nominal, steady)
+        return Cycle.start(self.sigma, self.rate, self._dt, values[:, :n], values[:, n:2 * n],
+                           values[:, 2 * n:], sigma_next)
+
+    def _finish(self, cycle: Cycle, clipped: Clipped, cost: float) -> FilterOutput:
+        """The setpoint of ``cycle`` under the path acceleration ``clipped``, and advance."""
         sdd = clipped.rate_dot_per_s
         out = FilterOutput(cycle.q, cycle.v * self.rate, cycle.a * cycle.b + cycle.v * sdd,
                            self.sigma, self.rate, sdd, clipped.lower_per_s,
                            clipped.upper_per_s, self._theta_pair(), cost, clipped.status,
                            clipped.excess)
-        self._advance(cycle, sdd)
+        self._advance(cycle.landing_s(sdd), sdd)
         return out
 
     def _steady(self) -> bool:
@@ -207,8 +269,8 @@ class AdaptiveScalingFilter:
         return (self.rate == 1.0 and self._capacity.excess_factor == 1.0
                 and self._limits.keeps_reference and self._adaptation.at_plan())
 
-    def _advance(self, cycle: Cycle, sdd: float) -> None:
-        sigma = cycle.landing_s(sdd)
+    def _advance(self, sigma: float, sdd: float) -> None:
+        """To where sigma lands (``sigma``) under the path acceleration ``sdd``."""
         self.rate = max(self.rate + sdd * self._dt, 0.0)
         self.rate_dot = sdd
         if sigma >= self._eval.end_s:

@@ -54,6 +54,6 @@ class ReferenceLimits:
 
 
 def _equal(new: np.ndarray, held: np.ndarray) -> bool:
-    """``np.array_equal(new, held)`` without its wrapper's cost (every control cycle)."""
-    new = np.asarray(new)
-    return new.shape == held.shape and bool((new == held).all())
+    """``np.array_equal(new, held)`` in plain Python (lists keep the shape, NaN is unequal):
+    every control cycle, without numpy's machinery (cold in the cache between cycles)."""
+    return bool(np.asarray(new).tolist() == held.tolist())
