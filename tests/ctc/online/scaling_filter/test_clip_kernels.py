@@ -12,7 +12,7 @@ import pytest
 from ctc.core.kernels import evaluate_kernel
 from ctc.core.spec import ConstraintSpec
 from ctc.core.trajectory import JointTrajectory
-from ctc.online.scaling_filter.clip_kernels import clip_cycle
+from ctc.online.scaling_filter.clip_kernels import clip_cycle, filter_cycle
 from ctc.online.scaling_filter.config import FilterStatus
 from ctc.online.scaling_filter.cycle import Cycle
 from ctc.online.scaling_filter.filter import AdaptiveScalingFilter
@@ -102,7 +102,7 @@ def test_no_kernel_compiles_inside_a_step(improved_table1: JointTrajectory,
     """After the warm-up, playing a reference through a limit drop and a retime adds no
     specialisation to the kernels a step calls (none compiles inside the loop)."""
     warm_up()
-    kernels = (clip_cycle, evaluate_kernel, adaptation_descent, horizon_cycle)
+    kernels = (filter_cycle, clip_cycle, evaluate_kernel, adaptation_descent, horizon_cycle)
     before = [len(k.signatures) for k in kernels]
     scaling = AdaptiveScalingFilter(improved_table1, table2, model=ur5e_model)
     scaling.defer_capacity(True)
@@ -116,3 +116,40 @@ def test_no_kernel_compiles_inside_a_step(improved_table1: JointTrajectory,
         if request is not None and k % 7 == 0:
             request.compute()
     assert [len(k.signatures) for k in kernels] == before
+
+
+@pytest.mark.parametrize("torque", (False, True))
+def test_compiled_step_matches_step_reference(improved_table1: JointTrajectory,
+                                              table2_derated: ConstraintSpec, ur5e_model,
+                                              torque: bool) -> None:
+    """A filter stepped by the compiled cycle commands the statuses, positions, velocities,
+    reference times and rates of one stepped from the plain parts to 1e-9 through a 35%
+    limit drop, a retime to rate 2 and a partial recovery; the path acceleration, the
+    accelerations and theta to 1e-7: rounding (Horner against the power basis) crossing a
+    kink of Eq. 15's relu terms moves one gradient step by ~1e-8 for a few cycles, and
+    H(s)'s proposal with it, before the difference decays again."""
+    spec = table2_derated if torque else replace(table2_derated, torque_max_Nm=None)
+    model = ur5e_model if torque else None
+    compiled = AdaptiveScalingFilter(improved_table1, spec, model=model)
+    plain = AdaptiveScalingFilter(improved_table1, spec, model=model)
+    rated = spec.acceleration_max_rad_s2
+    statuses: Counter = Counter()
+    for k in range(900):
+        if k == 250:
+            compiled.retime(2.0)
+            plain.retime(2.0)
+        limits = rated if k < 60 else rated * (0.65 if k < 500 else 0.9)
+        got, want = compiled.step(limits), plain.step_reference(limits)
+        assert got.status is want.status, k
+        for name in ("position_rad", "velocity_rad_s"):
+            np.testing.assert_allclose(getattr(got, name), getattr(want, name), rtol=1e-9,
+                                       atol=1e-9, err_msg=f"{name} at cycle {k}")
+        np.testing.assert_allclose([got.sigma_s, got.rate], [want.sigma_s, want.rate],
+                                   rtol=1e-9, atol=1e-9, err_msg=str(k))
+        np.testing.assert_allclose([*got.acceleration_rad_s2, got.rate_dot_per_s, *got.theta],
+                                   [*want.acceleration_rad_s2, want.rate_dot_per_s,
+                                    *want.theta], rtol=1e-7, atol=1e-7, err_msg=str(k))
+        statuses[want.status] += 1
+        if compiled.finished:
+            break
+    assert statuses[FilterStatus.CLIPPED] > 0 and statuses[FilterStatus.NOMINAL] > 0, statuses
