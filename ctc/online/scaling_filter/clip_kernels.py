@@ -395,25 +395,43 @@ def clip_cycle(sigma: float, rate: float, dt: float, q: np.ndarray, v: np.ndarra
 
 @kernel
 def filter_cycle(sigma: float, rate: float, offsets: np.ndarray, breaks: np.ndarray,
-                 coefficients: np.ndarray, values: np.ndarray, steady: bool, capacity: tuple,
-                 adaptation: tuple, acc: np.ndarray, velocity: np.ndarray, static: tuple,
-                 rate_cap_b: float, braking_pending: bool, full: tuple, has_full: bool,
+                 coefficients: np.ndarray, values: np.ndarray, steady: bool,
+                 cap_uniform: float, cap_s: np.ndarray, cap_b: np.ndarray, cap_v: np.ndarray,
+                 cap_a: np.ndarray, cap_acc: np.ndarray, cap_lifted: bool,
+                 theta: np.ndarray, steps: int, step_size: np.ndarray, lower: np.ndarray,
+                 upper: np.ndarray, dt: float, k: np.ndarray, derating: np.ndarray,
+                 has_derating: bool, weights: np.ndarray, rate_max: float, bandwidth: float,
+                 acc: np.ndarray, velocity: np.ndarray,
+                 velocity_tolerance: float, slack: np.ndarray, torque: np.ndarray,
+                 row_scale: np.ndarray, acc_slack: float, ne_ca: np.ndarray,
+                 ne_sa: np.ndarray, ne_p: np.ndarray, ne_com: np.ndarray,
+                 ne_mass: np.ndarray, ne_inertia: np.ndarray, ne_payload_kg: float,
+                 ne_payload_r: np.ndarray, ne_gravity: float,
+                 rate_cap_b: float, braking_pending: bool,
+                 full_uniform: float, full_s: np.ndarray, full_b: np.ndarray,
+                 full_v: np.ndarray, full_a: np.ndarray, full_acc: np.ndarray,
+                 full_lifted: bool, has_full: bool,
                  setpoint: np.ndarray) -> tuple[float, float, float, float, float, int,
                                                 float, float, float]:
     """One whole cycle of the filter under its real limits: :func:`horizon_cycle
     <ctc.online.scaling_filter.kernels.horizon_cycle>` (the reference at sigma + rate
-    ``offsets`` into ``values`` (K, 3n), Eq. 15's step with ``adaptation`` = (theta, steps,
-    step sizes, lower, upper, dt, horizon cycles, derating, has_derating, weights, r_max,
-    w0)), then :func:`clip_cycle` at the cycle so built, and the setpoint q, qd, qdd into
-    ``setpoint`` (3, n). Returns (r, w, J, H(s)'s proposal, sigma_ddot, status, r_lb,
-    r_ub, excess); status :data:`TO_REFERENCE` leaves the clip (and ``setpoint``) to the
-    reference."""
-    theta, steps, step_size, lower, upper, dt, k, derating, has_derating, weights, \
-        rate_max, bandwidth = adaptation
+    ``offsets`` into ``values`` (K, 3n), Eq. 15's step from ``theta`` ..
+    ``bandwidth``), then :func:`clip_cycle` at the cycle so built, and the setpoint q, qd,
+    qdd into ``setpoint`` (3, n). The tuples of :func:`clip_cycle` come flat (``cap_*``:
+    its ``capacity``, ``velocity_tolerance`` .. ``ne_gravity`` with ``derating`` and
+    ``has_derating``: its ``static``, ``full_*``: its ``full``): numba types a flat array
+    argument in C, a tuple's members in Python, every cycle. Returns (r, w, J, H(s)'s
+    proposal, sigma_ddot, status, r_lb, r_ub, excess); status :data:`TO_REFERENCE` leaves
+    the clip (and ``setpoint``) to the reference."""
+    capacity = (cap_uniform, cap_s, cap_b, cap_v, cap_a, cap_acc, cap_lifted)
     r, w, cost, nominal = horizon_cycle(sigma, rate, offsets, breaks, coefficients, values,
                                         steady, capacity, theta, steps, step_size, lower,
                                         upper, dt, k, acc, velocity, derating, has_derating,
                                         weights, rate_max, bandwidth)
+    static = (derating, has_derating, velocity_tolerance, slack, torque, row_scale,
+              acc_slack, (ne_ca, ne_sa, ne_p, ne_com, ne_mass, ne_inertia, ne_payload_kg,
+                          ne_payload_r, ne_gravity))
+    full = (full_uniform, full_s, full_b, full_v, full_a, full_acc, full_lifted)
     n = values.shape[1] // 3
     sigma_next = min(sigma + rate * offsets[1], breaks[-1])
     q, v, a = values[0, :n], values[0, n:2 * n], values[0, 2 * n:]
@@ -458,9 +476,9 @@ def warm_up() -> None:
                           np.ones(4), 1.0, 20.0)
             for steady in (False, True):
                 filter_cycle(0.2, 0.9, np.array([0.0, 0.002, 0.004, 0.008]), breaks,
-                             coefficients, np.empty((4, 3 * n)), steady, capacity, adaptation,
-                             3.0 * ones, 3.0 * ones, static, 1.0, False, capacity, True,
-                             np.empty((3, n)))
+                             coefficients, np.empty((4, 3 * n)), steady, *capacity,
+                             *adaptation, 3.0 * ones, 3.0 * ones, *static[2:7], *static[7],
+                             1.0, False, *capacity, True, np.empty((3, n)))
 
 
 __all__ = ["TO_REFERENCE", "clip_cycle", "filter_cycle", "warm_up"]

@@ -80,6 +80,7 @@ class RateClipper:
         self._acceleration_slack = 0.5 * spec.tolerance.acceleration_rad_s2
         self._derating_list = np.array(spec.velocity_derating_per_s, dtype=float).tolist()
         self._static = rows.kernel_static()
+        self._static_flat = (*self._static[2:7], *self._static[7])  # after the derating
         self._limits_for: LimitsInForce | None = None
         self._limit_arrays = (np.zeros(0), np.zeros(0))
 
@@ -120,15 +121,15 @@ class RateClipper:
             return None
         return Clipped(sdd, STATUSES[code], lower, upper, excess)
 
-    def cycle_arguments(self) -> tuple[tuple, float, bool, tuple, bool]:
-        """(static rows, rate cap b, braking while an exact set is pending, the set without
-        the margin, whether it is known) as
+    def cycle_arguments(self) -> tuple:
+        """(the static rows' parts after derating, the rate cap b, braking while an exact
+        set is pending, the set without the margin's parts, whether it is known), flat, as
         :func:`~ctc.online.scaling_filter.clip_kernels.filter_cycle` takes them."""
         capacity = self._capacity
         full = capacity.full_reach_arguments()
-        return (self._static, capacity.rate_cap_b,
+        return (*self._static_flat, capacity.rate_cap_b,
                 capacity.deferred and capacity.pending is not None,
-                capacity.reach_arguments() if full is None else full, full is not None)
+                *(capacity.reach_arguments() if full is None else full), full is not None)
 
     def _kernel_limits(self, limits: LimitsInForce) -> tuple[np.ndarray, np.ndarray]:
         """The limits' arrays as the kernel was compiled for (writable, contiguous), made

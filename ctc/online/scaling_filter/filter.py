@@ -197,7 +197,7 @@ class AdaptiveScalingFilter:
         adaptation, acc, vel = self._adaptation.cycle_arguments(self._limits)
         r, w, cost, nominal, sdd, code, lower, upper, excess = filter_cycle(
             self.sigma, self.rate, self._offsets, self._eval.breaks, self._eval.coefficients,
-            values, steady, self._capacity.reach_arguments(), adaptation, acc, vel,
+            values, steady, *self._capacity.reach_arguments(), *adaptation, acc, vel,
             *self._clipper.cycle_arguments(), setpoint)
         if not steady:
             self._adaptation.theta = np.array([r, w])
