@@ -18,6 +18,7 @@ whose set without the margin is not computed yet: it then returns :data:`TO_REFE
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -475,10 +476,12 @@ def warm_up() -> None:
                           np.array([1.0, 50.0]), 0.002, np.ones(2), 0.1 * ones, True,
                           np.ones(4), 1.0, 20.0)
             for steady in (False, True):
-                filter_cycle(0.2, 0.9, np.array([0.0, 0.002, 0.004, 0.008]), breaks,
-                             coefficients, np.empty((4, 3 * n)), steady, *capacity,
-                             *adaptation, 3.0 * ones, 3.0 * ones, *static[2:7], *static[7],
-                             1.0, False, *capacity, True, np.empty((3, n)))
+                arguments: tuple[Any, ...] = (
+                    0.2, 0.9, np.array([0.0, 0.002, 0.004, 0.008]), breaks, coefficients,
+                    np.empty((4, 3 * n)), steady, *capacity, *adaptation, 3.0 * ones,
+                    3.0 * ones, *static[2:7], *static[7], 1.0, False, *capacity, True,
+                    np.empty((3, n)))
+                filter_cycle(*arguments)
 
 
 __all__ = ["TO_REFERENCE", "clip_cycle", "filter_cycle", "warm_up"]

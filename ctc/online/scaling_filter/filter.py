@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 from functools import partial
+from typing import Any
 
 import numpy as np
 
@@ -195,10 +196,11 @@ class AdaptiveScalingFilter:
         setpoint = np.empty((3, n))
         steady = self._steady()
         adaptation, acc, vel = self._adaptation.cycle_arguments(self._limits)
-        r, w, cost, nominal, sdd, code, lower, upper, excess = filter_cycle(
+        arguments: tuple[Any, ...] = (
             self.sigma, self.rate, self._offsets, self._eval.breaks, self._eval.coefficients,
             values, steady, *self._capacity.reach_arguments(), *adaptation, acc, vel,
             *self._clipper.cycle_arguments(), setpoint)
+        r, w, cost, nominal, sdd, code, lower, upper, excess = filter_cycle(*arguments)
         if not steady:
             self._adaptation.theta = np.array([r, w])
         if code == TO_REFERENCE:  # the excess path: the reference's clip
