@@ -18,6 +18,8 @@ KERNEL_MODULES = (
     "ctc.planners.improved.kernels",
     "ctc.online.scaling_filter.kernels",
     "ctc.online.critical_kernels",
+    "ctc.online.scaling_filter.clip_kernels",
+    "ctc.online.limit_kernels",
     "ur5e.interval_kernels",
 )
 

@@ -31,6 +31,7 @@ import numpy as np
 from ctc.core.spec import ConstraintSpec
 from ctc.online.scaling_filter.config import FilterConfig
 from ctc.online.scaling_filter.limits import LimitsInForce
+from ctc.online.scaling_filter.reference import PiecewiseEvaluator
 
 
 @dataclass(frozen=True)
@@ -70,6 +71,10 @@ class ThetaAdaptation:
         start_rate = min(float(initial_rate), config.rate_max) if initial_rate > 0.0 \
             else config.rate_max
         self.theta = np.array([start_rate, config.bandwidth_per_s])
+        self._limits_for: LimitsInForce | None = None
+        self._limit_arrays = (np.zeros(0), np.zeros(0))
+        self._weights_for: FilterConfig | None = None
+        self._weights = np.zeros(4)
 
     def retime(self, config: FilterConfig) -> None:
         """A new ``rate_max`` (in ``config``): the box of r and the progress term follow."""
@@ -102,6 +107,40 @@ class ThetaAdaptation:
         self.theta = np.array([r, w])
         return float(first)
 
+    def horizon_cycle(self, sigma: float, rate: float, offsets: np.ndarray,
+                      evaluator: PiecewiseEvaluator, capacity: tuple, limits: LimitsInForce,
+                      steady: bool, out: np.ndarray) -> tuple[float, float]:
+        """The reference at sigma + rate ``offsets`` (K,) into ``out`` (K, 3n) (q, q', q''
+        side by side) and, unless ``steady``, :meth:`descend` over the horizon points (rows
+        2.. of ``out``) with the controllable b there from ``capacity``
+        (:meth:`ControllableSet.reach_arguments`), in one compiled call
+        (:func:`ctc.online.scaling_filter.kernels.horizon_cycle`). Returns (J before the
+        step, H(s)'s path acceleration from ``rate`` at the new theta); (0, 0) at steady."""
+        from ctc.online.scaling_filter.kernels import horizon_cycle
+
+        cfg = self.config
+        acc, vel = self._limits_arrays(limits)
+        r, w, cost, nominal = horizon_cycle(
+            float(sigma), float(rate), offsets, evaluator.breaks, evaluator.coefficients, out,
+            bool(steady), capacity, self.theta, cfg.gradient_steps, self._alpha,
+            self._theta_lo, self._theta_hi, self._dt, self.horizon_cycles, acc, vel,
+            self._derating, self._has_derating, self._config_weights(), float(cfg.rate_max),
+            float(cfg.bandwidth_per_s))
+        if not steady:
+            self.theta = np.array([r, w])
+        return cost, nominal
+
+    def cycle_arguments(self, limits: LimitsInForce) -> tuple[tuple, np.ndarray, np.ndarray]:
+        """(theta, steps, step sizes, lower, upper, dt, horizon cycles, derating,
+        has_derating, weights, r_max, w0) and the limits' arrays (n,), as
+        :func:`~ctc.online.scaling_filter.clip_kernels.filter_cycle` takes them."""
+        cfg = self.config
+        acc, vel = self._limits_arrays(limits)
+        return ((self.theta, cfg.gradient_steps, self._alpha, self._theta_lo, self._theta_hi,
+                 self._dt, self.horizon_cycles, self._derating, self._has_derating,
+                 self._config_weights(), float(cfg.rate_max), float(cfg.bandwidth_per_s)),
+                acc, vel)
+
     def objective(self, theta: np.ndarray, rate: float, horizon: Horizon,
                   limits: LimitsInForce) -> ObjectiveValue:
         """J(theta) and its analytic gradient (dJ/dr, dJ/dw), compiled
@@ -114,17 +153,31 @@ class ThetaAdaptation:
         return ObjectiveValue(cost, np.array([g_r, g_w]))
 
     def _kernel_arguments(self, horizon: Horizon, limits: LimitsInForce) -> tuple:
-        """The horizon, limits and weights as the kernels take them."""
+        """The horizon, limits and weights as the kernels take them (the limits' arrays
+        and the weights made once per limits in force and per config)."""
         cfg = self.config
         v, a, cap = horizon
         return (np.ascontiguousarray(v, dtype=float), np.ascontiguousarray(a, dtype=float),
-                np.ascontiguousarray(cap, dtype=float),
-                np.ascontiguousarray(limits.acceleration_rad_s2, dtype=float),
-                np.ascontiguousarray(limits.velocity_rad_s, dtype=float), self._derating,
-                self._has_derating,
-                np.array([cfg.weight_violation, cfg.weight_capacity, cfg.weight_progress,
-                          cfg.weight_bandwidth]), float(cfg.rate_max),
-                float(cfg.bandwidth_per_s))
+                np.ascontiguousarray(cap, dtype=float), *self._limits_arrays(limits),
+                self._derating, self._has_derating, self._config_weights(),
+                float(cfg.rate_max), float(cfg.bandwidth_per_s))
+
+    def _limits_arrays(self, limits: LimitsInForce) -> tuple[np.ndarray, np.ndarray]:
+        """The limits' arrays as the kernels were compiled for (writable, contiguous)."""
+        if self._limits_for is not limits:
+            self._limits_for = limits
+            self._limit_arrays = (np.array(limits.acceleration_rad_s2, dtype=float),
+                                  np.array(limits.velocity_rad_s, dtype=float))
+        return self._limit_arrays
+
+    def _config_weights(self) -> np.ndarray:
+        """J's weights (violation, capacity, progress, bandwidth), made once per config."""
+        cfg = self.config
+        if self._weights_for is not cfg:
+            self._weights_for = cfg
+            self._weights = np.array([cfg.weight_violation, cfg.weight_capacity,
+                                      cfg.weight_progress, cfg.weight_bandwidth])
+        return self._weights
 
     def objective_reference(self, theta: np.ndarray, rate: float, horizon: Horizon,
                             limits: LimitsInForce) -> ObjectiveValue:

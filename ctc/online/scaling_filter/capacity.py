@@ -242,6 +242,8 @@ class ControllableSet:
         self.deferred = False
         self.pending: CapacityRequest | None = None
         self._prefix_first = prefix is not None
+        n = limits.acceleration_rad_s2.shape[0]
+        self._empty = (np.zeros(0), np.zeros((0, n)))  # no grid (the compiled clip's view)
         self.refresh(sigma)
         self._prefix_first = False
 
@@ -350,6 +352,33 @@ class ControllableSet:
             return np.full_like(sigma, self._uniform())
         K = np.interp(sigma, self._pass.grid.s, self._cap_b)
         return np.maximum(K, 1.0) if self._lifted() else K
+
+    def reach_arguments(self) -> tuple:
+        """The set as the compiled clip reads it (:meth:`capacity_at` inside
+        :func:`~ctc.online.scaling_filter.clip_kernels.clip_cycle`): (the uniform b, grid
+        s (G,), set b (G,), grid q_ref' and q_ref'' (G, n), the set's accelerations (n,),
+        lifted); the grid arrays empty for a uniform capacity."""
+        if self._cap_b is None:
+            empty, rows = self._empty
+            return (self._uniform(), empty, empty, rows, rows, empty, self._lifted())
+        grid = self._pass.grid
+        return (0.0, grid.s, self._cap_b, grid.v, grid.a, self._cap_acc, self._lifted())
+
+    def full_reach_arguments(self) -> tuple | None:
+        """The set :meth:`full_reach` reads, as :meth:`reach_arguments` (not lifted), or
+        None when it would have to be computed first."""
+        if self._cap_b is None and self.deferred:
+            empty, rows = self._empty
+            return (self._uniform(), empty, empty, rows, rows, empty, False)
+        grid = self._pass.grid if self._cap_b is not None or self._full_b is not None \
+            else None
+        if self._full_b is None and self.deferred and grid is not None:
+            assert self._cap_b is not None
+            return (0.0, grid.s, self._cap_b, grid.v, grid.a, self._cap_acc, False)
+        if self._full_b is None or grid is None:
+            return None
+        return (0.0, grid.s, self._full_b, grid.v, grid.a, self._limits.acceleration_rad_s2,
+                False)
 
     def capacity_at(self, sigma: float, v: np.ndarray, a: np.ndarray) -> float:
         """The controllable b at ``sigma`` between grid points (q_ref' = ``v``, q_ref'' =
