@@ -7,7 +7,8 @@ position range and retimed again on the fine grid. Paths rebuilt from the same n
 equal bit for bit, so their arc length table, their grid geometry and their range excess
 are looked up here by the path's bytes (breaks and coefficients) instead of computed again;
 a different path, however close, is a different key, so every result is the one a fresh
-computation gives. Stored arrays are read-only: a caller that tried to change one would
+computation gives. The reference paths themselves are kept by the numbers they are built
+from (:meth:`PathMemo.keyed`), so a candidate judged twice is built once. Stored arrays are read-only: a caller that tried to change one would
 raise instead of corrupting a later lookup.
 """
 
@@ -45,7 +46,7 @@ class PathMemo:
     """Results per path content for one plan (or one caller's sequence of plans)."""
 
     def __init__(self, max_entries: int = MEMO_ENTRIES) -> None:
-        self._store: dict[tuple[str, object, Hashable], object] = {}
+        self._store: dict[tuple[str, Hashable], object] = {}
         self._max_entries = max_entries
         self.hits = 0
         self.misses = 0
@@ -53,15 +54,20 @@ class PathMemo:
     def get(self, kind: str, path: JointPath, extra: Hashable, compute: Callable[[], T]) -> T:
         """The ``kind`` result for ``path`` (and ``extra``, the other inputs), computed by
         ``compute`` the first time."""
-        key = (kind, path_key(path), extra)
-        if key in self._store:
+        return self.keyed(kind, (path_key(path), extra), compute)
+
+    def keyed(self, kind: str, key: Hashable, compute: Callable[[], T]) -> T:
+        """The ``kind`` result for inputs ``key`` (their exact content, e.g. bytes),
+        computed by ``compute`` the first time (e.g. a path built from numbers)."""
+        full = (kind, key)
+        if full in self._store:
             self.hits += 1
-            return self._store[key]  # type: ignore[return-value]
+            return self._store[full]  # type: ignore[return-value]
         self.misses += 1
         if len(self._store) >= self._max_entries:
             self._store.clear()
         value = _frozen(compute())
-        self._store[key] = value
+        self._store[full] = value
         return value
 
     def arc_length(self, path: JointPath) -> ArcLength:

@@ -144,7 +144,7 @@ class ImprovedCtcPlanner(Planner):
         straight = straight_candidate(task) if spec.jerk_max_rad_s3 is not None else None
         line: tuple[list[Piece], dict[str, object], list[PieceResult], list[str]] | None = None
         if straight is not None and spec.jerk_max_rad_s3 is not None:
-            pieces = reference_pieces(task, straight)
+            pieces = reference_pieces(task, straight, retimer.memo)
             line = (pieces, {"path": f"reference ({straight.label})",
                              "segment_durations_s": straight.durations_s.tolist()},
                     [plan_piece(retimer, p, b, spec, model) for p, b in pieces], [])
@@ -166,7 +166,7 @@ class ImprovedCtcPlanner(Planner):
         """The searched reference's stop-free pieces (kept inside the position range), the
         search's figures, and a note when the reference stops at a reversal."""
         search = search_reference(task, spec, self.config, retimer, model, warm_start)
-        searched = reference_pieces(task, search.chosen)
+        searched = reference_pieces(task, search.chosen, retimer.memo)
         pieces = [kept for path, boundary in searched
                   for kept in keep_inside_range(path, boundary, spec, self.name, retimer.memo)]
         figures: dict[str, object] = {

@@ -28,6 +28,7 @@ from ctc.planners.heuristics import heuristic_velocities, static_limits
 from ctc.planners.improved.candidates import spline_candidates, spline_seed
 from ctc.planners.improved.config import ImprovedCtcConfig, ReferenceObjective
 from ctc.planners.improved.grid_retiming import GridRetimer
+from ctc.planners.improved.path_memo import PathMemo
 from ctc.planners.improved.path_range import memo_range_excess
 from ctc.planners.improved.qpso import SwarmResult, minimize
 from ctc.planners.improved.reference import (
@@ -309,9 +310,26 @@ def coarse_duration(retimer: GridRetimer, task: ReferenceTask, durations: np.nda
     infinite when a piece leaves the position range or cannot be retimed."""
     total = 0.0
     for sub, d, v in split_at_stops(task, durations, interior_velocities):
-        path, boundary = reference_path(sub, d, v)
+        path, boundary = memo_reference_path(sub, d, v, retimer.memo)
         total += path_duration(retimer, path, boundary, spec, model, intervals)
     return total
+
+
+def memo_reference_path(task: ReferenceTask, durations: np.ndarray,
+                        interior_velocities: np.ndarray, memo: PathMemo | None,
+                        ) -> tuple[JointPath, dict[str, float]]:
+    """:func:`reference_path`, built once per plan for the same numbers (a candidate is
+    judged under the kinematic limits, again with torque, and the winner planned): looked
+    up in ``memo`` by the bytes of the task, durations (M,) [s] and velocities (M-1, n)."""
+    if memo is None:
+        return reference_path(task, durations, interior_velocities)
+    key = tuple(np.ascontiguousarray(x, dtype=float).tobytes() for x in (
+        task.waypoints_rad, task.start_velocity_rad_s, task.end_velocity_rad_s,
+        task.start_acceleration_rad_s2, task.end_acceleration_rad_s2, durations,
+        interior_velocities)) + (np.shape(task.waypoints_rad), np.shape(interior_velocities))
+    path, boundary = memo.keyed("reference", key, lambda: reference_path(
+        task, durations, interior_velocities))
+    return path, dict(boundary)  # the caller's own boundary, the path is immutable
 
 
 def path_duration(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
@@ -350,13 +368,15 @@ def heuristic_reference(task: ReferenceTask, spec: ConstraintSpec,
     return durations, velocities
 
 
-def reference_pieces(task: ReferenceTask, candidate: ReferenceCandidate
+def reference_pieces(task: ReferenceTask, candidate: ReferenceCandidate,
+                     memo: PathMemo | None = None,
                      ) -> list[tuple[JointPath, dict[str, float]]]:
     """The reference's path, split where it stops (a reversal), each with its boundary;
-    a spline candidate's own path as one piece between rests."""
+    a spline candidate's own path as one piece between rests (paths judged before are
+    taken from ``memo``)."""
     if candidate.path is not None:
         return [(candidate.path, dict(REST_BOUNDARY))]
-    return [reference_path(sub, durations, velocities)
+    return [memo_reference_path(sub, durations, velocities, memo)
             for sub, durations, velocities in split_at_stops(
                 task, candidate.durations_s, candidate.interior_velocities_rad_s)]
 
