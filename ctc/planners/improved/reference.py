@@ -16,6 +16,7 @@ Everything here is vectorised over a whole swarm of candidate references.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -196,18 +197,33 @@ def path_time_estimates_compiled(task: ReferenceTask, durations_s: np.ndarray,
                                  velocities: np.ndarray, spec: ConstraintSpec,
                                  samples_per_segment: int) -> np.ndarray:
     """(P,) :func:`path_time_estimates` by the compiled kernel (the QPSO's hot path)."""
+    return path_time_objective(task, spec, samples_per_segment)(durations_s, velocities)
+
+
+def path_time_objective(task: ReferenceTask, spec: ConstraintSpec, samples_per_segment: int,
+                        ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """:func:`path_time_estimates_compiled` of durations (P, M) [s] and velocities
+    (P, M+1, n) [rad/s] for one task and spec, with what does not change between calls
+    (waypoints, samples, limits) prepared once: the swarm calls it every iteration."""
     from ctc.planners.improved.kernels import swarm_path_time_kernel
 
-    return swarm_path_time_kernel(
-        np.ascontiguousarray(task.waypoints_rad, dtype=float),
-        np.ascontiguousarray(velocities, dtype=float),
-        np.ascontiguousarray(task.start_acceleration_rad_s2, dtype=float),
-        np.ascontiguousarray(task.end_acceleration_rad_s2, dtype=float),
-        np.ascontiguousarray(durations_s, dtype=float),
-        np.linspace(0.0, 1.0, samples_per_segment), spec.velocity_max_rad_s,
-        spec.acceleration_max_rad_s2, spec.velocity_derating_per_s,
-        bool(np.any(task.start_velocity_rad_s)), bool(np.any(task.end_velocity_rad_s)),
-        spec.position_min_rad, spec.position_max_rad, POSITION_PENALTY)
+    q = np.ascontiguousarray(task.waypoints_rad, dtype=float)
+    a_start = np.ascontiguousarray(task.start_acceleration_rad_s2, dtype=float)
+    a_end = np.ascontiguousarray(task.end_acceleration_rad_s2, dtype=float)
+    tau = np.linspace(0.0, 1.0, samples_per_segment)
+    start_moving = bool(np.any(task.start_velocity_rad_s))
+    end_moving = bool(np.any(task.end_velocity_rad_s))
+    limits = (spec.velocity_max_rad_s, spec.acceleration_max_rad_s2,
+              spec.velocity_derating_per_s)
+    position = (spec.position_min_rad, spec.position_max_rad)
+
+    def estimates(durations_s: np.ndarray, velocities: np.ndarray) -> np.ndarray:
+        return swarm_path_time_kernel(
+            q, np.ascontiguousarray(velocities, dtype=float), a_start, a_end,
+            np.ascontiguousarray(durations_s, dtype=float), tau, *limits, start_moving,
+            end_moving, *position, POSITION_PENALTY)
+
+    return estimates
 
 
 def _regular_tangent(candidates: tuple[np.ndarray, ...], chord: np.ndarray, h: float,

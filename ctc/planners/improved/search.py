@@ -34,7 +34,7 @@ from ctc.planners.improved.qpso import SwarmResult, minimize
 from ctc.planners.improved.reference import (
     ReferenceTask,
     critical_durations,
-    path_time_estimates_compiled,
+    path_time_objective,
     reference_path,
     split_at_stops,
 )
@@ -107,10 +107,11 @@ class SearchBox:
         """Durations (P, M) [s] and all waypoint velocities (P, M+1, n) of particles X."""
         M, n = self.task.segments, self.task.joints
         durations = self.durations0_s[None, :] * np.exp(X[:, :M])
-        inner = X[:, M:].reshape(X.shape[0], max(M - 1, 0), n)
-        start = np.broadcast_to(self.task.start_velocity_rad_s, (X.shape[0], 1, n))
-        end = np.broadcast_to(self.task.end_velocity_rad_s, (X.shape[0], 1, n))
-        return durations, np.concatenate([start, inner, end], axis=1)
+        velocities = np.empty((X.shape[0], M + 1, n))
+        velocities[:, 0] = self.task.start_velocity_rad_s
+        velocities[:, 1:M] = X[:, M:].reshape(X.shape[0], max(M - 1, 0), n)
+        velocities[:, M] = self.task.end_velocity_rad_s
+        return durations, velocities
 
     def encode(self, seed: ReferenceSeed) -> np.ndarray:
         """The swarm coordinates (D,) of a seed reference, clipped into the box; a seed of
@@ -274,14 +275,20 @@ def _with_torque(candidates: list[ReferenceCandidate], model: UR5eModel | None,
 
 def _objective(box: SearchBox, spec: ConstraintSpec, config: ImprovedCtcConfig) -> Objective:
     """The swarm's objective (P,) of particles X (P, D), as ``config.objective`` says."""
-    measure = (path_time_estimates_compiled if config.objective is ReferenceObjective.PATH_TIME
-               else critical_durations)
+    if config.objective is ReferenceObjective.PATH_TIME:
+        estimates = path_time_objective(box.task, spec, config.samples_per_segment)
 
-    def objective(X: np.ndarray) -> np.ndarray:
+        def path_time(X: np.ndarray) -> np.ndarray:
+            return estimates(*box.decode(X))
+
+        return path_time
+
+    def critical(X: np.ndarray) -> np.ndarray:
         durations, velocities = box.decode(X)
-        return measure(box.task, durations, velocities, spec, config.samples_per_segment)
+        return critical_durations(box.task, durations, velocities, spec,
+                                  config.samples_per_segment)
 
-    return objective
+    return critical
 
 
 def _candidates(labelled: dict[str, np.ndarray], box: SearchBox, objective: Objective,
