@@ -17,6 +17,7 @@ KERNEL_MODULES = (
     "ctc.planners.improved.kernels",
     "ctc.online.scaling_filter.kernels",
     "ur5e.interval_kernels",
+    "ur5e.derivative_kernels",
 )
 
 

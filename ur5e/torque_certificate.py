@@ -107,7 +107,25 @@ class Subintervals:
 def local_derivatives(trajectory: PiecewisePolynomial, seg: np.ndarray, s: np.ndarray,
                       orders: int) -> tuple[np.ndarray, np.ndarray]:
     """Derivatives 0..orders-1 (orders, K, n) of each segment ``seg`` (K,) at local time
-    ``s`` (K,) [s], and a bound (orders, K, n) on their floating-point rounding."""
+    ``s`` (K,) [s], and a bound (orders, K, n) on their floating-point rounding (compiled,
+    :func:`ur5e.derivative_kernels.horner_with_rounding`; bit for bit
+    :func:`local_derivatives_reference`)."""
+    from ur5e.derivative_kernels import horner_with_rounding
+
+    K, n = seg.size, trajectory.num_joints
+    out = np.zeros((orders, K, n))
+    err = np.zeros((orders, K, n))
+    seg = np.ascontiguousarray(seg, dtype=np.int64)
+    s = np.ascontiguousarray(s, dtype=float)
+    for o in range(min(orders, trajectory.degree + 1)):
+        c = trajectory.derivative_coefficients(o)
+        horner_with_rounding(c, seg, s, HORNER_ROUNDING * (c.shape[1] + 1), out[o], err[o])
+    return out, err
+
+
+def local_derivatives_reference(trajectory: PiecewisePolynomial, seg: np.ndarray,
+                                s: np.ndarray, orders: int) -> tuple[np.ndarray, np.ndarray]:
+    """The plain numpy form of :func:`local_derivatives`."""
     K, n = seg.size, trajectory.num_joints
     out = np.zeros((orders, K, n))
     err = np.zeros((orders, K, n))
@@ -127,13 +145,28 @@ def derivative_enclosures(trajectory: PiecewisePolynomial, seg: np.ndarray, a: n
     """Enclosures (orders 0..4, each (K, n)) of q .. snap over ``[a, b]`` of segment ``seg``.
 
     A polynomial equals its Taylor expansion at the midpoint m: over ``|t - m| <= r``,
-    ``p^(o)(t)`` lies within ``p^(o)(m) +- sum_{k>=1} |p^(o+k)(m)| r^k / k!``.
+    ``p^(o)(t)`` lies within ``p^(o)(m) +- sum_{k>=1} |p^(o+k)(m)| r^k / k!`` (the sums
+    compiled, :func:`ur5e.derivative_kernels.taylor_radius`; bit for bit
+    :func:`derivative_enclosures_reference`).
     """
-    m = 0.5 * (a + b)
-    # the radius from the rounded midpoint to both ends, so [m - r, m + r] covers [a, b]
-    r = (np.maximum(b - m, m - a) * (1.0 + 1e-12))[:, None]
+    from ur5e.derivative_kernels import taylor_radius
+
+    m, r = _midpoints_radii(a, b)
+    orders = max(trajectory.degree + 1, JET_ORDERS)
+    d, err = local_derivatives(trajectory, seg, m, orders)
+    # r^k as numpy's power computes it, k! exactly: the kernel only multiplies and sums
+    r_powers = np.stack([np.ones(r.shape[0]), *(r[:, 0] ** k for k in range(1, orders))])
+    factorials = np.array([float(math.factorial(k)) for k in range(orders)])
+    return [Interval.around(d[o], taylor_radius(d, err, r_powers, factorials, o))
+            for o in range(JET_ORDERS)]
+
+
+def derivative_enclosures_reference(trajectory: PiecewisePolynomial, seg: np.ndarray,
+                                    a: np.ndarray, b: np.ndarray) -> list[Interval]:
+    """The plain numpy form of :func:`derivative_enclosures`."""
+    m, r = _midpoints_radii(a, b)
     orders = trajectory.degree + 1
-    d, err = local_derivatives(trajectory, seg, m, max(orders, JET_ORDERS))
+    d, err = local_derivatives_reference(trajectory, seg, m, max(orders, JET_ORDERS))
     out = []
     for o in range(JET_ORDERS):
         radius = err[o].copy()
@@ -141,6 +174,13 @@ def derivative_enclosures(trajectory: PiecewisePolynomial, seg: np.ndarray, a: n
             radius += (np.abs(d[o + k]) + err[o + k]) * r**k / math.factorial(k)
         out.append(Interval.around(d[o], radius))
     return out
+
+
+def _midpoints_radii(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Midpoints (K,) of ``[a, b]`` and radii (K, 1) from the rounded midpoint to both
+    ends, widened so that ``[m - r, m + r]`` covers ``[a, b]``."""
+    m = 0.5 * (a + b)
+    return m, (np.maximum(b - m, m - a) * (1.0 + 1e-12))[:, None]
 
 
 def curvature_enclosure(trajectory: PiecewisePolynomial, ivs: Subintervals, payload_kg: float,

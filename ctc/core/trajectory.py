@@ -134,12 +134,18 @@ class JointTrajectory:
     def derivative_coefficients(self, order: int) -> np.ndarray:
         """(M, K+1-order, n) coefficients of the ``order``-th derivative, per segment.
 
-        Computed once per order and kept (the trajectory is immutable).
+        Computed once per order and kept (the trajectory is immutable); order k is one
+        differentiation of order k-1, the same steps (and bits) as
+        :func:`ctc.core.polynomial.derivative_coefficients` takes from the start.
         """
         cache = self.__dict__.setdefault("_derivative_cache", {})
         if order not in cache:
-            c = polynomial.derivative_coefficients(self.coefficients, order) if order \
-                else self.coefficients
+            if order == 0:
+                c = self.coefficients
+            elif self.coefficients.shape[1] <= order:
+                c = polynomial.derivative_coefficients(self.coefficients, order)
+            else:
+                c = polynomial.derivative_coefficients(self.derivative_coefficients(order - 1))
             c.flags.writeable = False
             cache[order] = c
         return cache[order]

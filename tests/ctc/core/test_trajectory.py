@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from ctc.core import polynomial
 from ctc.core.samples import read_samples_csv
 from ctc.core.trajectory import JointTrajectory
 from ctc.errors import InputFileError, TrajectoryError
@@ -31,6 +32,16 @@ def test_derivatives_match_finite_differences():
         # skip points within h of a break, where the one-sided pieces differ
         near = np.min(np.abs(t[:, None] - traj.breaks_s[None, :]), axis=1) < 2 * h
         np.testing.assert_allclose(exact[~near], fd[~near], rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("orders", [range(8), range(7, -1, -1)])
+def test_cached_derivative_coefficients_equal_the_direct_ones(orders):
+    """Each order's kept coefficients (built from the order below) equal the direct
+    differentiation bit for bit, whichever order is asked first, beyond the degree too."""
+    traj = random_trajectory()
+    for order in orders:
+        want = polynomial.derivative_coefficients(traj.coefficients, order)
+        assert np.array_equal(traj.derivative_coefficients(order), want)
 
 
 def test_quintic_hermite_is_c2_and_hits_knots():
