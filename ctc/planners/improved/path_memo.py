@@ -8,8 +8,9 @@ equal bit for bit, so their arc length table, their grid geometry and their rang
 are looked up here by the path's bytes (breaks and coefficients) instead of computed again;
 a different path, however close, is a different key, so every result is the one a fresh
 computation gives. The reference paths themselves are kept by the numbers they are built
-from (:meth:`PathMemo.keyed`), so a candidate judged twice is built once. Stored arrays are read-only: a caller that tried to change one would
-raise instead of corrupting a later lookup.
+from (:meth:`PathMemo.keyed`), so a candidate judged twice is built once. Stored arrays
+are read-only: a caller that tried to change one would raise instead of corrupting a later
+lookup.
 """
 
 from __future__ import annotations

@@ -330,10 +330,11 @@ def memo_reference_path(task: ReferenceTask, durations: np.ndarray,
     up in ``memo`` by the bytes of the task, durations (M,) [s] and velocities (M-1, n)."""
     if memo is None:
         return reference_path(task, durations, interior_velocities)
-    key = tuple(np.ascontiguousarray(x, dtype=float).tobytes() for x in (
-        task.waypoints_rad, task.start_velocity_rad_s, task.end_velocity_rad_s,
-        task.start_acceleration_rad_s2, task.end_acceleration_rad_s2, durations,
-        interior_velocities)) + (np.shape(task.waypoints_rad), np.shape(interior_velocities))
+    numbers = (task.waypoints_rad, task.start_velocity_rad_s, task.end_velocity_rad_s,
+               task.start_acceleration_rad_s2, task.end_acceleration_rad_s2, durations,
+               interior_velocities)
+    key = (*(np.ascontiguousarray(x, dtype=float).tobytes() for x in numbers),
+           np.shape(task.waypoints_rad), np.shape(interior_velocities))
     path, boundary = memo.keyed("reference", key, lambda: reference_path(
         task, durations, interior_velocities))
     return path, dict(boundary)  # the caller's own boundary, the path is immutable
