@@ -45,12 +45,14 @@ MIN_INTERVALS = 200_000
 class CertifiedScale:
     """A uniform time scale (>= the proposed one) with torque certified at every instant:
     the scale, the certificate rounds taken, the certified bound on |tau| (n,) [N m] at that
-    scale and the certificate's intervals in its last round."""
+    scale, the certificate's intervals in its last round and the trajectory played at the
+    scale (the one certified)."""
 
     scale: float
     rounds: int
     bound_Nm: np.ndarray
     intervals: int
+    trajectory: JointTrajectory
 
 
 def certified_torque_scale(trajectory: JointTrajectory, model: UR5eModel,
@@ -70,7 +72,7 @@ def certified_torque_scale(trajectory: JointTrajectory, model: UR5eModel,
         scaled = trajectory.time_scaled(scale)
         cert = _certificate(scaled, model, limits, gap, planner)
         if np.all(cert.bound_Nm <= limits):
-            return CertifiedScale(scale, rounds, cert.bound_Nm, cert.intervals)
+            return CertifiedScale(scale, rounds, cert.bound_Nm, cert.intervals, scaled)
         scale *= _raise_factor(scaled, model, limits, cert, planner)
         gap = LOCATE_GAP_REL * limits
     joint = int(np.argmax(np.abs(cert.worst_Nm) - limits))

@@ -101,9 +101,14 @@ def _scaled_to_limits(retimer: GridRetimer, path: JointPath, boundary: dict[str,
                 attempt.factor * attempt.trajectory.duration_s:
             attempt = windowed
     factor = attempt.factor * (1.0 + 1e-9)  # land just inside, not on, the binding limit
-    factor = _torque_certified(attempt.trajectory, spec, model, factor, retimer.planner)
-    return replace(attempt, trajectory=attempt.trajectory.time_scaled(factor),
-                   retimed=attempt.retimed.time_scaled(factor), factor=factor), rounds
+    if model is None or spec.torque_max_Nm is None:
+        played = attempt.trajectory.time_scaled(factor)
+    else:  # the trajectory the certificate proved, played at its scale
+        certified = certified_torque_scale(attempt.trajectory, model, spec.torque_max_Nm,
+                                           factor, retimer.planner)
+        factor, played = certified.scale, certified.trajectory
+    return replace(attempt, trajectory=played, retimed=attempt.retimed.time_scaled(factor),
+                   factor=factor), rounds
 
 
 def _locally_repaired(retimer: GridRetimer, path: JointPath, attempt: _Attempt,
