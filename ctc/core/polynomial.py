@@ -8,6 +8,8 @@ geometric path (parameter: path coordinate s).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ctc.errors import TrajectoryError
@@ -192,3 +194,27 @@ def segment_extrema(breaks: np.ndarray, coefficients: np.ndarray
     for k in range(K1 - 1, -1, -1):
         values = values * t + rows[:, k:k + 1]
     return values.min(axis=1).reshape(M, n), values.max(axis=1).reshape(M, n)
+
+
+# Rounding allowance of the Bernstein coefficients, relative to the sum of |terms|.
+_HULL_ROUNDING = 1e-12
+
+
+def bernstein_hull(breaks: np.ndarray, coefficients: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds (M, n) below and above every value of each segment and channel: the least
+    and largest Bernstein coefficient (the curve lies in their convex hull), widened by a
+    bound on their rounding. Cheaper than :func:`segment_extrema` (no roots), and never
+    inside its exact range, so a segment whose hull lies inside a range is inside it."""
+    c = np.asarray(coefficients, dtype=float)
+    h = np.diff(np.asarray(breaks, dtype=float))
+    M, K1, n = c.shape
+    K = K1 - 1
+    # power coefficients in the unit variable u = x / h: a_k h^k
+    scaled = c * (h[:, None] ** np.arange(K1))[:, :, None]
+    # b_i = sum_{k <= i} C(i, k) / C(K, k) a_k h^k
+    basis = np.array([[math.comb(i, k) / math.comb(K, k) if k <= i else 0.0
+                       for k in range(K1)] for i in range(K1)])
+    b = np.matmul(basis, scaled)  # (M, K+1, n)
+    slack = _HULL_ROUNDING * (1.0 + np.sum(np.abs(scaled), axis=1))
+    return b.min(axis=1) - slack, b.max(axis=1) + slack

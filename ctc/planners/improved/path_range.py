@@ -23,6 +23,7 @@ import itertools
 
 import numpy as np
 
+from ctc.core import polynomial
 from ctc.core.path import JointPath, path_from_hermite, segment_range_excess
 from ctc.core.spec import ConstraintSpec
 from ctc.errors import PlanningError
@@ -49,9 +50,39 @@ def memo_range_excess(path: JointPath, spec: ConstraintSpec,
     return float(np.max(_memo_excess(path, spec, memo)))
 
 
+def hull_inside_range(path: JointPath, spec: ConstraintSpec,
+                      memo: PathMemo | None = None) -> bool:
+    """Whether every segment's Bernstein hull (:func:`ctc.core.polynomial.bernstein_hull`)
+    lies inside the position range widened by its tolerance: then the exact extrema (the
+    roots of the derivative, evaluated with far less rounding than the hull's slack) are
+    inside it too and need not be computed; a False says nothing. Kept in ``memo``."""
+    def inside() -> bool:
+        lo, hi = polynomial.bernstein_hull(path.breaks, path.coefficients)
+        tol = spec.tolerance.position_rad
+        return bool(np.all(lo >= spec.position_min_rad[None, :] - tol)
+                    and np.all(hi <= spec.position_max_rad[None, :] + tol))
+
+    if memo is None:
+        return inside()
+    limits = (spec.position_min_rad.tobytes(), spec.position_max_rad.tobytes(),
+              spec.tolerance.position_rad)
+    return memo.get("hull", path, limits, inside)
+
+
+def memo_leaves_range(path: JointPath, spec: ConstraintSpec,
+                      memo: PathMemo | None = None) -> bool:
+    """Whether the path leaves the position range by more than the tolerance (exact: a
+    path whose hull is inside is inside, any other is judged on its exact extrema)."""
+    if hull_inside_range(path, spec, memo):
+        return False
+    return memo_range_excess(path, spec, memo) > spec.tolerance.position_rad
+
+
 def check_path_range(path: JointPath, spec: ConstraintSpec, planner: str,
                      memo: PathMemo | None = None) -> None:
     """Raise :class:`PlanningError` naming joint and segment where the path leaves the range."""
+    if hull_inside_range(path, spec, memo):
+        return
     worst = _memo_excess(path, spec, memo)
     if np.max(worst) > spec.tolerance.position_rad:
         seg, joint = np.unravel_index(int(np.argmax(worst)), worst.shape)
@@ -153,7 +184,7 @@ def keep_inside_range(path: JointPath, boundary: dict[str, float], spec: Constra
     moving or accelerating boundary state leaves no path inside. ``memo`` keeps the range
     check of a path met before.
     """
-    if memo_range_excess(path, spec, memo) <= spec.tolerance.position_rad:
+    if not memo_leaves_range(path, spec, memo):
         return [(path, boundary)]
     s = path.breaks
     q, v, a = (path.evaluate(s, order) for order in (0, 1, 2))

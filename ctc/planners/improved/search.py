@@ -29,7 +29,7 @@ from ctc.planners.improved.candidates import spline_candidates, spline_seed
 from ctc.planners.improved.config import ImprovedCtcConfig, ReferenceObjective
 from ctc.planners.improved.grid_retiming import GridRetimer
 from ctc.planners.improved.path_memo import PathMemo
-from ctc.planners.improved.path_range import memo_range_excess
+from ctc.planners.improved.path_range import memo_leaves_range
 from ctc.planners.improved.qpso import SwarmResult, minimize
 from ctc.planners.improved.reference import (
     ReferenceTask,
@@ -346,7 +346,7 @@ def path_duration(retimer: GridRetimer, path: JointPath, boundary: dict[str, flo
     """Time-optimal duration [s] of one path on the coarse grid (``intervals``, by default
     the selection grid) under every limit (inf when it leaves the position range or
     cannot be retimed)."""
-    if memo_range_excess(path, spec, retimer.memo) > spec.tolerance.position_rad:
+    if memo_leaves_range(path, spec, retimer.memo):
         return float("inf")
     try:
         prepared = retimer.prepare(path, boundary, spec, model, 1e-9,

@@ -72,6 +72,28 @@ def test_segment_extrema_match_dense_sampling_and_bound_it():
                 assert np.all(q.max(axis=0) >= hi[m] - slack)
 
 
+def test_bernstein_hull_encloses_the_exact_extrema():
+    """Seeded piecewise polynomials (degrees 0-5, some coefficients zero, long and short
+    segments): the Bernstein hull encloses each segment's exact extrema, and for a cubic
+    with coefficients of one sign on a unit segment it is tight (the end values)."""
+    from ctc.core.polynomial import bernstein_hull, segment_extrema
+
+    rng = np.random.default_rng(12)
+    for degree in range(6):
+        for _ in range(10):
+            M = int(rng.integers(1, 6))
+            breaks = np.cumsum(np.r_[0.0, rng.uniform(0.01, 3.0, M)])
+            c = rng.normal(size=(M, degree + 1, 3))
+            c[rng.random(c.shape) < 0.2] = 0.0
+            lo, hi = segment_extrema(breaks, c)
+            hull_lo, hull_hi = bernstein_hull(breaks, c)
+            assert np.all(hull_lo <= lo) and np.all(hull_hi >= hi)
+    rising = np.abs(rng.normal(size=(1, 4, 2)))
+    hull_lo, hull_hi = bernstein_hull(np.array([0.0, 1.0]), rising)
+    np.testing.assert_allclose(hull_lo[0], rising[0, 0], atol=1e-10)
+    np.testing.assert_allclose(hull_hi[0], rising[0].sum(axis=0), atol=1e-10)
+
+
 def test_path_range_excess_is_the_worst_segment_excess():
     """A spline through waypoints near the range end overshoots it; the excess is the
     largest of the per-segment excesses and <= 0 for a range that holds every sample."""

@@ -8,7 +8,7 @@ import pytest
 from ctc.core.path import path_from_hermite, path_range_excess
 from ctc.core.spec import builtin_spec
 from ctc.errors import PlanningError
-from ctc.planners.improved.path_range import keep_inside_range
+from ctc.planners.improved.path_range import keep_inside_range, memo_leaves_range
 from ctc.topp.feasibility import polynomial_range
 
 REST = {"start_speed": 0.0, "start_acceleration": 0.0, "end_speed": 0.0,
@@ -98,3 +98,22 @@ def test_a_forced_stop_splits_the_path_into_rest_to_rest_pieces():
         assert boundary == REST
         ends = piece.evaluate(piece.breaks[[0, -1]], 1)
         assert np.all(np.linalg.norm(ends, axis=1) > 1e-3)
+
+
+def test_leaving_the_range_is_decided_as_by_the_exact_extrema():
+    """On seeded random quintic paths near the range ends (inside, grazing and outside),
+    the hull-first decision equals the exact one (excess beyond the tolerance)."""
+    spec = builtin_spec("table2")
+    rng = np.random.default_rng(2026)
+    lo, hi = spec.position_min_rad, spec.position_max_rad
+    decisions = set()
+    for _ in range(60):
+        s = np.cumsum(np.r_[0.0, rng.uniform(0.2, 1.0, 3)])
+        q = hi - rng.uniform(0.0, 0.3, (4, 6)) * (hi - lo)
+        v = rng.normal(0.0, 0.5, (4, 6))
+        a = rng.normal(0.0, 1.0, (4, 6))
+        path = path_from_hermite(s, q, v, a)
+        exact = path_range_excess(path, spec) > spec.tolerance.position_rad
+        assert memo_leaves_range(path, spec) == exact
+        decisions.add(exact)
+    assert decisions == {True, False}
