@@ -208,7 +208,7 @@ def bernstein_hull(breaks: np.ndarray, coefficients: np.ndarray
     inside its exact range, so a segment whose hull lies inside a range is inside it."""
     c = np.asarray(coefficients, dtype=float)
     h = np.diff(np.asarray(breaks, dtype=float))
-    M, K1, n = c.shape
+    K1 = c.shape[1]
     K = K1 - 1
     # power coefficients in the unit variable u = x / h: a_k h^k
     scaled = c * (h[:, None] ** np.arange(K1))[:, :, None]
