@@ -72,3 +72,28 @@ def test_memoised_range_excess_equals_the_plain_one(table2) -> None:
         assert memo_range_excess(path, table2, memo) == plain
         assert memo_range_excess(_copy(path), table2, memo) == plain
     assert memo.hits == 4
+
+
+def test_a_reference_rebuilt_from_the_same_numbers_is_the_same_path() -> None:
+    """The same task, durations and velocities give the memo's path (equal to a fresh
+    build) with a boundary of the caller's own; a velocity 1 ulp off builds another."""
+    from ctc.planners.improved.reference import ReferenceTask, reference_path
+    from ctc.planners.improved.search import memo_reference_path
+
+    rng = np.random.default_rng(5)
+    zero = np.zeros(6)
+    task = ReferenceTask(np.cumsum(rng.uniform(-0.4, 0.4, (4, 6)), axis=0), zero, zero,
+                         zero, zero)
+    durations, velocities = rng.uniform(0.3, 1.0, 3), rng.normal(0.0, 0.5, (2, 6))
+    memo = PathMemo()
+    first, boundary = memo_reference_path(task, durations, velocities, memo)
+    boundary["start_speed"] = 99.0
+    again, boundary_again = memo_reference_path(task, durations.copy(), velocities.copy(),
+                                                memo)
+    fresh, fresh_boundary = reference_path(task, durations, velocities)
+    assert again is first and boundary_again == fresh_boundary
+    assert np.array_equal(first.coefficients, fresh.coefficients)
+    nudged = velocities.copy()
+    nudged[1, 4] = np.nextafter(nudged[1, 4], np.inf)
+    other, _ = memo_reference_path(task, durations, nudged, memo)
+    assert other is not first and memo.hits == 1 and memo.misses == 2
