@@ -216,5 +216,11 @@ def bernstein_hull(breaks: np.ndarray, coefficients: np.ndarray
     basis = np.array([[math.comb(i, k) / math.comb(K, k) if k <= i else 0.0
                        for k in range(K1)] for i in range(K1)])
     b = np.matmul(basis, scaled)  # (M, K+1, n)
-    slack = _HULL_ROUNDING * (1.0 + np.sum(np.abs(scaled), axis=1))
-    return b.min(axis=1) - slack, b.max(axis=1) + slack
+    # reductions over the middle axis are slow in numpy: fold the K+1 slices instead
+    lo, hi, size = b[:, 0].copy(), b[:, 0].copy(), np.abs(scaled[:, 0])
+    for i in range(1, K1):
+        np.minimum(lo, b[:, i], out=lo)
+        np.maximum(hi, b[:, i], out=hi)
+        size += np.abs(scaled[:, i])
+    slack = _HULL_ROUNDING * (1.0 + size)
+    return lo - slack, hi + slack

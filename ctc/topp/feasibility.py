@@ -59,8 +59,13 @@ def segment_abs_max(trajectory: JointTrajectory, order: int) -> tuple[np.ndarray
     Candidates are the segment ends and the real roots of the next derivative inside the
     segment; the roots are found for every (segment, joint) at once from companion matrices.
     """
-    c = trajectory.derivative_coefficients(order)  # (M, K+1, n)
-    h = np.diff(trajectory.breaks_s)
+    return coefficient_abs_max(trajectory.derivative_coefficients(order),
+                               np.diff(trajectory.breaks_s))
+
+
+def coefficient_abs_max(c: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`segment_abs_max` of segments with coefficients c (M, K+1, n), lowest power
+    first, and lengths h (M,) [s]: each segment's figures depend on its own alone."""
     M, K1, n = c.shape
     candidates = [np.zeros((M, n)), np.broadcast_to(h[:, None], (M, n))]
     if K1 >= 3:
