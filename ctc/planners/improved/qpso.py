@@ -123,7 +123,7 @@ def minimize(objective: Callable[[np.ndarray], np.ndarray], lower: np.ndarray,
                 (iteration - 1) / max(config.iterations - 1, 1))
             phi = rng.random(x.shape)
             attractor = phi * pbest + (1.0 - phi) * gbest
-            mbest = pbest.mean(axis=0)
+            mbest = np.add.reduce(pbest, axis=0) / pbest.shape[0]  # the mean, as numpy's
             u = 1.0 - rng.random(x.shape)  # in (0, 1]
             sign = np.where(rng.random(x.shape) < 0.5, -1.0, 1.0)
             x = attractor + sign * beta * np.abs(mbest - x) * np.log(1.0 / u)
@@ -132,7 +132,7 @@ def minimize(objective: Callable[[np.ndarray], np.ndarray], lower: np.ndarray,
             momentum = (config.inertia * momentum + config.c1 * r1 * (pbest - x)
                         + config.c2 * r2 * (gbest - x))
             x = x + momentum
-        x = np.clip(x, lower, upper)
+        x = np.minimum(np.maximum(x, lower), upper)  # np.clip without its wrapper
         values = np.asarray(objective(x), dtype=float)
         evaluations += config.particles
         improved = values < pbest_value
