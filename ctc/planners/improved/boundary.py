@@ -46,9 +46,9 @@ def arc_boundary(path: JointPath, boundary: dict[str, float]
     sigma_dot = L sdot and sigma_ddot = L sddot + L' sdot^2 with L = ||q'||, L' = q'.q''/L.
     """
     out = []
-    for end, s_value in (("start", path.breaks[0]), ("end", path.s_end)):
-        d1 = path.evaluate(np.array([s_value]), 1)[0]
-        d2 = path.evaluate(np.array([s_value]), 2)[0]
+    ends = np.array([path.breaks[0], path.s_end])
+    first, second = path.evaluate(ends, 1), path.evaluate(ends, 2)  # both ends at once
+    for end, d1, d2 in (("start", first[0], second[0]), ("end", first[1], second[1])):
         L = float(np.linalg.norm(d1))
         dL = float(d1 @ d2) / L
         speed, accel = boundary[f"{end}_speed"], boundary[f"{end}_acceleration"]
