@@ -21,6 +21,7 @@ KERNEL_MODULES = (
     "ctc.online.scaling_filter.clip_kernels",
     "ctc.online.limit_kernels",
     "ur5e.interval_kernels",
+    "ur5e.derivative_kernels",
 )
 
 

@@ -28,12 +28,13 @@ from ctc.planners.heuristics import heuristic_velocities, static_limits
 from ctc.planners.improved.candidates import spline_candidates, spline_seed
 from ctc.planners.improved.config import ImprovedCtcConfig, ReferenceObjective
 from ctc.planners.improved.grid_retiming import GridRetimer
-from ctc.planners.improved.path_range import memo_range_excess
+from ctc.planners.improved.path_memo import PathMemo
+from ctc.planners.improved.path_range import memo_leaves_range
 from ctc.planners.improved.qpso import SwarmResult, minimize
 from ctc.planners.improved.reference import (
     ReferenceTask,
     critical_durations,
-    path_time_estimates_compiled,
+    path_time_objective,
     reference_path,
     split_at_stops,
 )
@@ -106,10 +107,11 @@ class SearchBox:
         """Durations (P, M) [s] and all waypoint velocities (P, M+1, n) of particles X."""
         M, n = self.task.segments, self.task.joints
         durations = self.durations0_s[None, :] * np.exp(X[:, :M])
-        inner = X[:, M:].reshape(X.shape[0], max(M - 1, 0), n)
-        start = np.broadcast_to(self.task.start_velocity_rad_s, (X.shape[0], 1, n))
-        end = np.broadcast_to(self.task.end_velocity_rad_s, (X.shape[0], 1, n))
-        return durations, np.concatenate([start, inner, end], axis=1)
+        velocities = np.empty((X.shape[0], M + 1, n))
+        velocities[:, 0] = self.task.start_velocity_rad_s
+        velocities[:, 1:M] = X[:, M:].reshape(X.shape[0], max(M - 1, 0), n)
+        velocities[:, M] = self.task.end_velocity_rad_s
+        return durations, velocities
 
     def encode(self, seed: ReferenceSeed) -> np.ndarray:
         """The swarm coordinates (D,) of a seed reference, clipped into the box; a seed of
@@ -273,14 +275,20 @@ def _with_torque(candidates: list[ReferenceCandidate], model: UR5eModel | None,
 
 def _objective(box: SearchBox, spec: ConstraintSpec, config: ImprovedCtcConfig) -> Objective:
     """The swarm's objective (P,) of particles X (P, D), as ``config.objective`` says."""
-    measure = (path_time_estimates_compiled if config.objective is ReferenceObjective.PATH_TIME
-               else critical_durations)
+    if config.objective is ReferenceObjective.PATH_TIME:
+        estimates = path_time_objective(box.task, spec, config.samples_per_segment)
 
-    def objective(X: np.ndarray) -> np.ndarray:
+        def path_time(X: np.ndarray) -> np.ndarray:
+            return estimates(*box.decode(X))
+
+        return path_time
+
+    def critical(X: np.ndarray) -> np.ndarray:
         durations, velocities = box.decode(X)
-        return measure(box.task, durations, velocities, spec, config.samples_per_segment)
+        return critical_durations(box.task, durations, velocities, spec,
+                                  config.samples_per_segment)
 
-    return objective
+    return critical
 
 
 def _candidates(labelled: dict[str, np.ndarray], box: SearchBox, objective: Objective,
@@ -309,9 +317,27 @@ def coarse_duration(retimer: GridRetimer, task: ReferenceTask, durations: np.nda
     infinite when a piece leaves the position range or cannot be retimed."""
     total = 0.0
     for sub, d, v in split_at_stops(task, durations, interior_velocities):
-        path, boundary = reference_path(sub, d, v)
+        path, boundary = memo_reference_path(sub, d, v, retimer.memo)
         total += path_duration(retimer, path, boundary, spec, model, intervals)
     return total
+
+
+def memo_reference_path(task: ReferenceTask, durations: np.ndarray,
+                        interior_velocities: np.ndarray, memo: PathMemo | None,
+                        ) -> tuple[JointPath, dict[str, float]]:
+    """:func:`reference_path`, built once per plan for the same numbers (a candidate is
+    judged under the kinematic limits, again with torque, and the winner planned): looked
+    up in ``memo`` by the bytes of the task, durations (M,) [s] and velocities (M-1, n)."""
+    if memo is None:
+        return reference_path(task, durations, interior_velocities)
+    numbers = (task.waypoints_rad, task.start_velocity_rad_s, task.end_velocity_rad_s,
+               task.start_acceleration_rad_s2, task.end_acceleration_rad_s2, durations,
+               interior_velocities)
+    key = (*(np.ascontiguousarray(x, dtype=float).tobytes() for x in numbers),
+           np.shape(task.waypoints_rad), np.shape(interior_velocities))
+    path, boundary = memo.keyed("reference", key, lambda: reference_path(
+        task, durations, interior_velocities))
+    return path, dict(boundary)  # the caller's own boundary, the path is immutable
 
 
 def path_duration(retimer: GridRetimer, path: JointPath, boundary: dict[str, float],
@@ -320,7 +346,7 @@ def path_duration(retimer: GridRetimer, path: JointPath, boundary: dict[str, flo
     """Time-optimal duration [s] of one path on the coarse grid (``intervals``, by default
     the selection grid) under every limit (inf when it leaves the position range or
     cannot be retimed)."""
-    if memo_range_excess(path, spec, retimer.memo) > spec.tolerance.position_rad:
+    if memo_leaves_range(path, spec, retimer.memo):
         return float("inf")
     try:
         prepared = retimer.prepare(path, boundary, spec, model, 1e-9,
@@ -350,13 +376,15 @@ def heuristic_reference(task: ReferenceTask, spec: ConstraintSpec,
     return durations, velocities
 
 
-def reference_pieces(task: ReferenceTask, candidate: ReferenceCandidate
+def reference_pieces(task: ReferenceTask, candidate: ReferenceCandidate,
+                     memo: PathMemo | None = None,
                      ) -> list[tuple[JointPath, dict[str, float]]]:
     """The reference's path, split where it stops (a reversal), each with its boundary;
-    a spline candidate's own path as one piece between rests."""
+    a spline candidate's own path as one piece between rests (paths judged before are
+    taken from ``memo``)."""
     if candidate.path is not None:
         return [(candidate.path, dict(REST_BOUNDARY))]
-    return [reference_path(sub, durations, velocities)
+    return [memo_reference_path(sub, durations, velocities, memo)
             for sub, durations, velocities in split_at_stops(
                 task, candidate.durations_s, candidate.interior_velocities_rad_s)]
 
