@@ -17,16 +17,22 @@ from ctc.core.jit import inline_kernel, kernel
 
 
 @inline_kernel
-def segment_of(breaks: np.ndarray, x: float) -> int:
-    """searchsorted(breaks, x, 'right') - 1, clipped to [0, M-1]."""
-    lo, hi = 0, breaks.size
+def bisect_right(xs: np.ndarray, x: float) -> int:
+    """How many of the sorted ``xs`` are <= x (``bisect.bisect_right``)."""
+    lo, hi = 0, xs.size
     while lo < hi:
         mid = (lo + hi) // 2
-        if breaks[mid] <= x:
+        if xs[mid] <= x:
             lo = mid + 1
         else:
             hi = mid
-    return min(max(lo - 1, 0), breaks.size - 2)
+    return lo
+
+
+@inline_kernel
+def segment_of(breaks: np.ndarray, x: float) -> int:
+    """searchsorted(breaks, x, 'right') - 1, clipped to [0, M-1]."""
+    return min(max(bisect_right(breaks, x) - 1, 0), breaks.size - 2)
 
 
 @inline_kernel

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from ctc.core.jit import inline_kernel, kernel
+from ctc.core.kernels import bisect_right, segment_of
 from ctc.online.scaling_filter.kernels import horizon_cycle
 from ctc.topp.newton_euler_kernels import path_coefficients_kernel
 
@@ -192,13 +193,7 @@ def _reach(capacity: tuple, sigma: float, v: np.ndarray, a: np.ndarray,
     if grid_s.size == 0:
         return uniform
     G = grid_s.size
-    lo, hi = 0, G  # bisect_right
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if grid_s[mid] <= sigma:
-            lo = mid + 1
-        else:
-            hi = mid
+    lo = bisect_right(grid_s, sigma)
     if lo >= G:
         value = cap_b[G - 1]
     else:
@@ -229,14 +224,7 @@ def _velocity_at(breaks: np.ndarray, coefficients: np.ndarray, t: float,
     """q_ref' (n,) at ``t`` (clamped to the domain) from the stacked (q, q', q'')
     coefficients (M, K1, 3n) of :class:`PiecewiseEvaluator` (Horner)."""
     t = min(max(t, breaks[0]), breaks[-1])
-    lo, hi = 0, breaks.size
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if breaks[mid] <= t:
-            lo = mid + 1
-        else:
-            hi = mid
-    m = min(max(lo - 1, 0), breaks.size - 2)
+    m = segment_of(breaks, t)
     local = t - breaks[m]
     n = out.shape[0]
     top = coefficients.shape[1] - 1

@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from ctc.core.jit import kernel
-from ctc.core.kernels import evaluate_kernel
+from ctc.core.kernels import bisect_right, evaluate_kernel
 
 
 @kernel
@@ -112,14 +112,7 @@ def _interp(x: float, xp: np.ndarray, fp: np.ndarray) -> float:
         return fp[last]
     if x == xp[last]:
         return fp[last]
-    lo, hi = 0, xp.size  # bisect_right - 1: xp[j] <= x < xp[j + 1]
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if xp[mid] <= x:
-            lo = mid + 1
-        else:
-            hi = mid
-    j = lo - 1
+    j = bisect_right(xp, x) - 1  # xp[j] <= x < xp[j + 1]
     slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
     value = slope * (x - xp[j]) + fp[j]
     if math.isnan(value):

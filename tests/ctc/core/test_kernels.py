@@ -60,3 +60,23 @@ def test_arc_inverse_and_geometry_match_numpy_reference(seed: int) -> None:
                                atol=1e-12)
     for compiled, reference in zip(arc.geometry(sigma), arc.geometry_reference(sigma)):
         np.testing.assert_allclose(compiled, reference, rtol=1e-9, atol=1e-9)
+
+
+def test_bisect_right_and_segment_of_match_the_standard_library():
+    """The compiled search counts the sorted values <= x as bisect.bisect_right does (ties,
+    ends and outside values included), and segment_of clips it to a segment index."""
+    import bisect
+
+    from ctc.core.jit import kernel
+    from ctc.core.kernels import bisect_right, segment_of
+
+    @kernel
+    def both(xs: np.ndarray, x: float) -> tuple[int, int]:
+        return bisect_right(xs, x), segment_of(xs, x)
+
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        xs = np.sort(rng.integers(0, 6, rng.integers(2, 9)).astype(float))
+        for x in (*xs, *(xs + 0.5), xs[0] - 1.0, xs[-1] + 1.0):
+            count = bisect.bisect_right(list(xs), float(x))
+            assert both(xs, float(x)) == (count, min(max(count - 1, 0), xs.size - 2)), (xs, x)
