@@ -47,6 +47,17 @@ def test_arc_derivatives_by_finite_differences():
                                arc_third_derivative(path, arc.s_at(sigma)), atol=1e-5)
 
 
+def _random_piecewise(rng: np.random.Generator, degree: int,
+                      lengths: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+    """1-5 segments of lengths U(lengths) and normal coefficients (M, degree + 1, 3), a
+    fifth of them zero."""
+    M = int(rng.integers(1, 6))
+    breaks = np.cumsum(np.r_[0.0, rng.uniform(*lengths, M)])
+    c = rng.normal(size=(M, degree + 1, 3))
+    c[rng.random(c.shape) < 0.2] = 0.0
+    return breaks, c
+
+
 def test_segment_extrema_match_dense_sampling_and_bound_it():
     """Seeded piecewise polynomials (degrees 0-5, some coefficients zero): the exact
     extrema enclose 2,001 samples per segment and are reached within the sampling's
@@ -56,10 +67,8 @@ def test_segment_extrema_match_dense_sampling_and_bound_it():
     rng = np.random.default_rng(11)
     for degree in range(6):
         for _ in range(10):
-            M = int(rng.integers(1, 6))
-            breaks = np.cumsum(np.r_[0.0, rng.uniform(0.1, 2.0, M)])
-            c = rng.normal(size=(M, degree + 1, 3))
-            c[rng.random(c.shape) < 0.2] = 0.0
+            breaks, c = _random_piecewise(rng, degree, (0.1, 2.0))
+            M = breaks.size - 1
             lo, hi = segment_extrema(breaks, c)
             for m in range(M):
                 x = np.linspace(0.0, breaks[m + 1] - breaks[m], 2001)
@@ -81,10 +90,7 @@ def test_bernstein_hull_encloses_the_exact_extrema():
     rng = np.random.default_rng(12)
     for degree in range(6):
         for _ in range(10):
-            M = int(rng.integers(1, 6))
-            breaks = np.cumsum(np.r_[0.0, rng.uniform(0.01, 3.0, M)])
-            c = rng.normal(size=(M, degree + 1, 3))
-            c[rng.random(c.shape) < 0.2] = 0.0
+            breaks, c = _random_piecewise(rng, degree, (0.01, 3.0))
             lo, hi = segment_extrema(breaks, c)
             hull_lo, hull_hi = bernstein_hull(breaks, c)
             assert np.all(hull_lo <= lo) and np.all(hull_hi >= hi)
