@@ -15,15 +15,25 @@ from ctc.errors import PlanningError
 from ctc.planners.base import PlannerKind, PlanStatus
 from ctc.topp.smoothing import BoundaryMotion
 
+# How far a stated boundary acceleration may be from a motion along the path, relative to
+# max(1, its norm) [-]: what the chain rule leaves after rounding, not a modelling slack.
+ACCELERATION_ALONG_PATH_REL = 1e-6
+
 
 def boundary_on_stated_path(path: JointPath, problem: PlanningProblem) -> dict[str, float]:
-    """Path speed and acceleration at both ends of a stated path from the boundary states."""
+    """Path speed and acceleration at both ends of a stated path from the boundary states.
+
+    Along q(s): qd = q' sdot and qdd = q'' sdot^2 + q' sddot, so sdot = qd.q'/|q'|^2 and
+    sddot = (qdd - q'' sdot^2).q'/|q'|^2; a boundary state that no motion along the path
+    has (velocity off the tangent, or acceleration off q'' sdot^2 + q' sddot) is refused.
+    """
     out = {}
     for end, s_value, v, a in (("start", path.breaks[0], problem.start_velocity_rad_s,
                                 problem.start_acceleration_rad_s2),
                                ("end", path.s_end, problem.end_velocity_rad_s,
                                 problem.end_acceleration_rad_s2)):
         tangent = path.evaluate(np.array([s_value]), 1)[0]
+        curvature = path.evaluate(np.array([s_value]), 2)[0]
         tt = float(tangent @ tangent)
         if tt <= 1e-24:
             raise PlanningError(f"the stated path's tangent vanishes at its {end}",
@@ -34,8 +44,18 @@ def boundary_on_stated_path(path: JointPath, problem: PlanningProblem) -> dict[s
             raise PlanningError(f"the {end} velocity is not along the stated path",
                                 planner=PlannerKind.IMPROVED.value,
                                 status=PlanStatus.INVALID_INPUT)
+        tangential = a - curvature * speed**2
+        acceleration = float(tangential @ tangent) / tt
+        residual = float(np.linalg.norm(tangential - tangent * acceleration))
+        if residual > ACCELERATION_ALONG_PATH_REL * max(1.0, float(np.linalg.norm(a))):
+            raise PlanningError(
+                f"the {end} acceleration is not a motion along the stated path (off it by "
+                f"{residual:.3g} rad/s^2)", planner=PlannerKind.IMPROVED.value,
+                status=PlanStatus.INVALID_INPUT,
+                details={"end": end, "residual_rad_s2": residual,
+                         "limit_rel": ACCELERATION_ALONG_PATH_REL})
         out[f"{end}_speed"] = speed
-        out[f"{end}_acceleration"] = float(a @ tangent) / tt
+        out[f"{end}_acceleration"] = acceleration
     return out
 
 
