@@ -50,13 +50,10 @@ class LocalEngine(Engine):
         self._work: Work | None = None
         self._pool: ProcessPoolExecutor | None = None
         self._pids: tuple[int, ...] = ()
-        self._children_before: frozenset[int] = frozenset()
 
     def start(self, work: Work) -> float:
         begin = time.perf_counter()
         self._work = work
-        self._children_before = frozenset(p.pid for p in multiprocessing.active_children()
-                                          if p.pid is not None)
         if self.jobs == 1:
             worker_for(work)
             self._pids = (os.getpid(),)
@@ -136,19 +133,14 @@ class LocalEngine(Engine):
         are dropped: a campaign's file holds only finished ones, ``--resume`` redoes them)."""
         if self._pool is None:
             return
-        processes = self._pool_processes()
+        # the executor's own process table (Python 3.14 adds terminate_workers() for this)
+        processes = list((getattr(self._pool, "_processes", None) or {}).values())
         self._pool.shutdown(wait=False, cancel_futures=True)
         for process in processes:
             process.terminate()
         for process in processes:
             process.join(STOP_TIMEOUT_S)
         self._pool = None
-
-    def _pool_processes(self) -> list[multiprocessing.process.BaseProcess]:
-        """This engine's worker processes: the children started since :meth:`start` (the
-        pools' workers, a replacement pool's included), never a child that was there before."""
-        return [p for p in multiprocessing.active_children()
-                if p.pid is not None and p.pid not in self._children_before]
 
 
 _END = object()

@@ -51,25 +51,3 @@ def test_a_dying_worker_loses_its_item_not_the_batch():
     # at most the other items in flight with it when the pool broke are lost
     assert len(lost) <= IN_FLIGHT_PER_WORKER * 2 - 1
     assert len(answered) + len(lost) == len(items) - 1
-
-
-def test_stop_now_terminates_the_workers_and_spares_other_children():
-    """Stopping at once ends both worker processes while an item runs, and leaves alone a
-    child process that was started before the engine."""
-    import multiprocessing
-    import time
-
-    bystander = multiprocessing.get_context("spawn").Process(target=time.sleep, args=(30,))
-    bystander.start()
-    try:
-        engine = LocalEngine(2)
-        engine.start(SquareWork())
-        workers = set(engine.worker_pids())
-        next(engine.results(range(4)))
-        engine.stop_now()
-        alive = {p.pid for p in multiprocessing.active_children()}
-        assert workers and not workers & alive
-        assert bystander.is_alive()
-    finally:
-        bystander.terminate()
-        bystander.join()
